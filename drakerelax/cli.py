@@ -1,0 +1,160 @@
+"""The ``drakerelax`` command: demo, optimize, show.
+
+Exit codes: 0 success, 1 no feasible trajectory (violations listed), 2 bad input
+(one-line message on stderr), 130 interrupted before any result existed.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from drakerelax.errors import DrakeRelaxError
+from drakerelax.optimize import optimize
+from drakerelax.scenario import bundled_scenario, dump_spec, expand, load_scenario, load_spec
+
+#: The paper's figures (§4.2), rad/s³, on its own (unpublished) geometry.
+PAPER = {"A": (123.0, 26.0), "B": (30.2, 17.5)}
+
+
+def _progress_bar(total, label):
+    """A tqdm bar on a terminal; nothing when stderr is not one."""
+    if not sys.stderr.isatty():
+        return None, lambda: None
+    from tqdm import tqdm
+    bar = tqdm(total=total, desc=label, unit="sweep", leave=False)
+
+    def update(done, cost):
+        bar.n = done
+        bar.set_postfix(cost=f"{cost:.4g}")
+        bar.refresh()
+    return update, bar.close
+
+
+def _run(scenario, iterations, label, time_budget_s=None):
+    total = scenario.optimizer.iterations if iterations is None else iterations
+    update, close = _progress_bar(total, label)
+    try:
+        return optimize(scenario, iterations=iterations, time_budget_s=time_budget_s,
+                        progress=update)
+    finally:
+        close()
+
+
+def _print_violations(result, stream):
+    for violation in result.feasibility.violations[:20]:
+        print(f"  violation: {violation}", file=stream)
+    if len(result.feasibility.violations) > 20:
+        print(f"  ... {len(result.feasibility.violations) - 20} more", file=stream)
+
+
+def _row(case, scenario, result):
+    law = (result.initial_motion_law.describe() + " → optimised nodes"
+           if result.motion_law_history else result.motion_law.describe())
+    paper = PAPER.get(case)
+    paper_text = (f"{paper[0]:g} → {paper[1]:g} ({paper[0] / paper[1]:.2f}×)" if paper else "")
+    return [case, law, f"{result.initial_cost:.2f}", f"{result.cost:.2f}",
+            f"{result.reduction:.2f}×", paper_text, f"{result.wall_time_s:.1f}",
+            str(result.evaluations), "yes" if result.feasible else "NO"]
+
+
+def _print_table(rows, iterations):
+    header = ["case", "motion law", "initial", f"after {iterations} it.", "reduction",
+              "paper (rad/s³)", "wall s", "evals", "feasible"]
+    widths = [max(len(str(r[k])) for r in rows + [header]) for k in range(len(header))]
+    line = "  ".join(h.ljust(w) for h, w in zip(header, widths))
+    print(line)
+    print("-" * len(line))
+    for row in rows:
+        print("  ".join(str(c).ljust(w) for c, w in zip(row, widths)))
+
+
+def cmd_demo(args):
+    cases = ["A", "B"] if args.case is None else [args.case.upper()]
+    rows, results = [], []
+    for case in cases:
+        scenario = load_scenario(bundled_scenario(f"carm_case_{case.lower()}"))
+        result = _run(scenario, args.iterations, f"case {case}")
+        results.append(result)
+        rows.append(_row(case, scenario, result))
+        if args.out:
+            out = Path(args.out) / f"case_{case.lower()}"
+            result.save(out)
+        if result.motion_law_history:
+            print(f"case {case}: the trapezoidal law costs {result.motion_law_history[0]:.2f} "
+                  f"{result.units} on the initial path; optimising its nodes brings it to "
+                  f"{result.initial_cost:.2f} (paper: 123 → 30.2)")
+    iterations = results[0].iterations if results else 0
+    print(f"cost: max joint jerk (paper eq. 1), {results[0].units}, "
+          f"T = {results[0].duration_s:g} s, {results[0].sample_rate_hz:g} Hz")
+    _print_table(rows, iterations)
+    if args.out:
+        print(f"files written to {Path(args.out).resolve()}")
+    if not all(r.feasible for r in results):
+        for r in results:
+            _print_violations(r, sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_optimize(args):
+    scenario = load_scenario(args.scenario)
+    result = _run(scenario, args.iterations, scenario.name, args.time_budget)
+    out = Path(args.out)
+    result.save(out)
+    print(f"{scenario.name}: {result.cost_name} {result.initial_cost:.4g} → {result.cost:.4g} "
+          f"{result.units} ({result.reduction:.2f}×) in {result.iterations} sweeps, "
+          f"{result.evaluations} evaluations, {result.wall_time_s:.1f} s "
+          f"(stopped by {result.stopped_by})")
+    print(f"files written to {out.resolve()}")
+    if not result.feasible:
+        print("no feasible trajectory:", file=sys.stderr)
+        _print_violations(result, sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_show(args):
+    print(dump_spec(expand(load_spec(args.scenario))), end="")
+    return 0
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="drakerelax",
+        description="Trajectory optimisation for the relaxed end-effector path "
+                    "(Alatartsev et al., ICINCO 2014) on Drake.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    demo = sub.add_parser("demo", help="run the paper's C-arm case study and print the table")
+    demo.add_argument("--case", choices=["A", "B", "a", "b"], help="one case (default: both)")
+    demo.add_argument("--iterations", type=int, default=None, help="sweeps (default 10)")
+    demo.add_argument("--out", default=None, help="write each case's files into DIR/case_x")
+    demo.set_defaults(func=cmd_demo)
+    opt = sub.add_parser("optimize", help="optimise a scenario file and write its results")
+    opt.add_argument("scenario", help="scenario YAML file")
+    opt.add_argument("--iterations", type=int, default=None, help="sweeps (default: the file's)")
+    opt.add_argument("--time-budget", type=float, default=None, help="wall-time budget, s")
+    opt.add_argument("--out", default="out", help="output folder (default: ./out)")
+    opt.set_defaults(func=cmd_optimize)
+    show = sub.add_parser("show", help="print a scenario with every shorthand expanded")
+    show.add_argument("scenario", help="scenario YAML file")
+    show.set_defaults(func=cmd_show)
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    if getattr(args, "iterations", None) is not None and args.iterations < 0:
+        print("drakerelax: error: --iterations: must be ≥ 0", file=sys.stderr)
+        return 2
+    try:
+        return args.func(args)
+    except DrakeRelaxError as error:
+        print(f"drakerelax: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("drakerelax: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,98 @@
+"""Feasibility of a sampled joint trajectory: position, velocity and acceleration limits.
+
+Every violation is reported once per maximal run of consecutive grid samples beyond the
+same limit, at the run's worst sample, as ``{kind, joint, time, value, limit}``.
+"""
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+#: Relative slack on the limits, so that round-off at a bound is not a violation.
+_SLACK = 1e-9
+
+
+@dataclass
+class Violation:
+    kind: str          # "position", "velocity" or "acceleration"
+    joint: str
+    time: float        # s
+    value: float       # rad, rad/s, rad/s² (m... for prismatic joints)
+    limit: float       # the bound that is broken, with its sign
+
+    def as_dict(self):
+        return asdict(self)
+
+    def __str__(self):
+        return (f"{self.kind} of {self.joint} at t = {self.time:.3f} s: {self.value:.6g} "
+                f"beyond limit {self.limit:.6g}")
+
+
+@dataclass
+class Feasibility:
+    violations: list = field(default_factory=list)
+
+    @property
+    def ok(self):
+        return not self.violations
+
+    def __bool__(self):
+        return self.ok
+
+    def summary(self, limit=5):
+        if self.ok:
+            return "feasible"
+        lines = [str(v) for v in self.violations[:limit]]
+        more = len(self.violations) - limit
+        if more > 0:
+            lines.append(f"... and {more} more")
+        return "; ".join(lines)
+
+
+def _runs(mask):
+    """Start and stop indices of the runs of True in a 1-D boolean array."""
+    padded = np.concatenate([[False], mask, [False]]).astype(np.int8)
+    edges = np.flatnonzero(np.diff(padded))
+    return edges[0::2], edges[1::2]
+
+
+def _collect(violations, kind, t, values, limit, joint, sign):
+    excess = sign * (values - limit)
+    mask = excess > _SLACK * max(1.0, abs(limit))
+    for start, stop in zip(*_runs(mask)):
+        worst = start + int(np.argmax(excess[start:stop]))
+        violations.append(Violation(kind, joint, float(t[worst]), float(values[worst]),
+                                    float(limit)))
+
+
+def check_limits(samples, robot):
+    """Check joint position, velocity and acceleration limits on the sample grid.
+
+    Parameters
+    ----------
+    samples : Samples
+    robot : Robot
+        Provides ``position_lower/upper``, ``velocity_limits``, ``acceleration_limits``
+        (infinite entries are not checked).
+
+    Returns
+    -------
+    Feasibility
+    """
+    violations = []
+    t = samples.t
+    names = samples.joint_names
+    for j, joint in enumerate(names):
+        bounds = [
+            ("position", samples.q[:, j], robot.position_lower[j], robot.position_upper[j]),
+            ("velocity", samples.qd[:, j], -robot.velocity_limits[j], robot.velocity_limits[j]),
+            ("acceleration", samples.qdd[:, j], -robot.acceleration_limits[j],
+             robot.acceleration_limits[j]),
+        ]
+        checks = [(kind, values, limit, sign) for kind, values, lower, upper in bounds
+                  for limit, sign in ((upper, +1), (lower, -1))]
+        for kind, values, limit, sign in checks:
+            if np.isfinite(limit):
+                _collect(violations, kind, t, values, limit, joint, sign)
+    violations.sort(key=lambda v: (v.time, v.joint, v.kind))
+    return Feasibility(violations)

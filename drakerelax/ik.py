@@ -1,0 +1,93 @@
+"""Via-point inverse kinematics with Drake's ``InverseKinematics`` (paper §4.1: IK at
+via-points only).
+
+The volume's own constraints go in hard; the target pose ``pose(u)`` goes in as a tight
+constraint. Orientation equalities in Drake (orientation, angle-between-vectors, gaze)
+are bounds on a cosine, whose gradient vanishes exactly at an equality, and SNOPT then
+stops up to 1e-3 rad away. So the target pose is pinned instead by three points of the
+tool frame measured in the target frame T: the origin (all three coordinates), the tip
+of z (its x and y) and the tip of x (its y). These six conditions fix the pose, are
+independent, and have well-conditioned gradients.
+
+Every solution is re-checked by forward kinematics against the volume; a failure is an
+:class:`~drakerelax.errors.IKError` naming the via-point and the reason.
+"""
+
+import numpy as np
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.solvers import IpoptSolver, SnoptSolver
+
+from drakerelax.errors import IKError
+
+#: Pinning tolerance of the target pose (m), well inside the membership tolerance.
+PIN_TOL_M = 1e-7
+#: Lever arm of the orientation points (m): 1e-6 m there is 2e-6 rad.
+_LEVER_M = 0.5
+
+
+def _solver():
+    snopt = SnoptSolver()
+    return snopt if snopt.available() and snopt.enabled() else IpoptSolver()
+
+
+_SOLVER = None
+
+
+def solve_via_point(robot, volume, u, q_initial, index):
+    """Joint configuration putting the tool at ``volume.pose(u)``.
+
+    Parameters
+    ----------
+    robot : Robot
+    volume : ViaVolume
+    u : array-like
+        The volume's parameters.
+    q_initial : array-like, shape (nq,)
+        Warm start: the neighbouring via-point's solution (``q_seed`` for the first),
+        which keeps the IK on one branch.
+    index : int
+        The via-point's index, for error messages.
+
+    Returns
+    -------
+    q : ndarray, shape (nq,)
+
+    Raises
+    ------
+    IKError
+        When no configuration within the joint limits puts the tool there.
+    """
+    global _SOLVER
+    if _SOLVER is None:
+        _SOLVER = _solver()
+    X_WT = volume.pose(u)
+    plant = robot.plant
+    frame_G, frame_W = robot.tool_frame, plant.world_frame()
+    ik = InverseKinematics(plant, with_joint_limits=True)
+    volume.add_constraints(ik, frame_G, frame_W)
+    tol, lever = PIN_TOL_M, _LEVER_M
+    ik.AddPositionConstraint(frame_G, np.zeros(3), frame_W, X_WT,
+                             np.full(3, -tol), np.full(3, tol))
+    ik.AddPositionConstraint(frame_G, np.array([0.0, 0.0, lever]), frame_W, X_WT,
+                             np.array([-tol, -tol, 0.0]), np.array([tol, tol, 2 * lever]))
+    ik.AddPositionConstraint(frame_G, np.array([lever, 0.0, 0.0]), frame_W, X_WT,
+                             np.array([0.0, -tol, -lever]), np.array([2 * lever, tol, lever]))
+    prog = ik.get_mutable_prog()
+    q_initial = np.clip(np.asarray(q_initial, float), robot.position_lower,
+                        robot.position_upper)
+    try:
+        result = _SOLVER.Solve(prog, q_initial, None)
+    except RuntimeError as error:  # Drake reports numerical trouble by raising
+        raise IKError(index, f"solver error: {str(error).splitlines()[0]}") from None
+    q = np.asarray(result.GetSolution(ik.q()), float)
+    if not result.is_success():
+        names = result.GetInfeasibleConstraintNames(prog)
+        detail = f" (violated: {', '.join(names[:3])})" if names else ""
+        raise IKError(index, f"{result.get_solution_result().name} from the warm start"
+                             f"{detail}; pose at {np.round(X_WT.translation(), 4).tolist()}")
+    if not robot.within_position_limits(q, tol=1e-9):
+        raise IKError(index, "solution outside the joint limits")
+    why = volume.why_outside(robot.tool_pose(q))
+    if why:
+        raise IKError(index, f"IK solution leaves the via-volume: {why}")
+    return q

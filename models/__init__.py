@@ -1,0 +1,1 @@
+"""Bundled robot models and case-study scenarios (package://drakerelax/...)."""
