@@ -14,6 +14,7 @@ Every solution is re-checked by forward kinematics against the volume; a failure
 """
 
 import numpy as np
+from pydrake.math import RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import IpoptSolver, SnoptSolver
 
@@ -23,6 +24,38 @@ from drakerelax.errors import IKError
 PIN_TOL_M = 1e-7
 #: Lever arm of the orientation points (m): 1e-6 m there is 2e-6 rad.
 _LEVER_M = 0.5
+#: Orientation bound of the rough first stage of a retried solve (rad).
+_ROUGH_ANGLE_RAD = 0.05
+
+
+def _solve(robot, volume, X_WT, q_initial, index, pin):
+    """One SNOPT solve; ``pin`` pins the target pose exactly, else only roughly."""
+    global _SOLVER
+    if _SOLVER is None:
+        _SOLVER = _solver()
+    plant = robot.plant
+    frame_G, frame_W = robot.tool_frame, plant.world_frame()
+    ik = InverseKinematics(plant, with_joint_limits=True)
+    volume.add_constraints(ik, frame_G, frame_W)
+    tol, lever = PIN_TOL_M, _LEVER_M
+    ik.AddPositionConstraint(frame_G, np.zeros(3), frame_W, X_WT,
+                             np.full(3, -tol), np.full(3, tol))
+    if pin:
+        ik.AddPositionConstraint(frame_G, np.array([0.0, 0.0, lever]), frame_W, X_WT,
+                                 np.array([-tol, -tol, 0.0]),
+                                 np.array([tol, tol, 2 * lever]))
+        ik.AddPositionConstraint(frame_G, np.array([lever, 0.0, 0.0]), frame_W, X_WT,
+                                 np.array([0.0, -tol, -lever]),
+                                 np.array([2 * lever, tol, lever]))
+    else:
+        ik.AddOrientationConstraint(frame_W, X_WT.rotation(), frame_G, RotationMatrix(),
+                                    _ROUGH_ANGLE_RAD)
+    prog = ik.get_mutable_prog()
+    try:
+        result = _SOLVER.Solve(prog, q_initial, None)
+    except RuntimeError as error:  # Drake reports numerical trouble by raising
+        raise IKError(index, f"solver error: {str(error).splitlines()[0]}") from None
+    return result, np.asarray(result.GetSolution(ik.q()), float), prog
 
 
 def _solver():
@@ -57,29 +90,17 @@ def solve_via_point(robot, volume, u, q_initial, index):
     IKError
         When no configuration within the joint limits puts the tool there.
     """
-    global _SOLVER
-    if _SOLVER is None:
-        _SOLVER = _solver()
-    X_WT = volume.pose(u)
-    plant = robot.plant
-    frame_G, frame_W = robot.tool_frame, plant.world_frame()
-    ik = InverseKinematics(plant, with_joint_limits=True)
-    volume.add_constraints(ik, frame_G, frame_W)
-    tol, lever = PIN_TOL_M, _LEVER_M
-    ik.AddPositionConstraint(frame_G, np.zeros(3), frame_W, X_WT,
-                             np.full(3, -tol), np.full(3, tol))
-    ik.AddPositionConstraint(frame_G, np.array([0.0, 0.0, lever]), frame_W, X_WT,
-                             np.array([-tol, -tol, 0.0]), np.array([tol, tol, 2 * lever]))
-    ik.AddPositionConstraint(frame_G, np.array([lever, 0.0, 0.0]), frame_W, X_WT,
-                             np.array([0.0, -tol, -lever]), np.array([2 * lever, tol, lever]))
-    prog = ik.get_mutable_prog()
     q_initial = np.clip(np.asarray(q_initial, float), robot.position_lower,
                         robot.position_upper)
-    try:
-        result = _SOLVER.Solve(prog, q_initial, None)
-    except RuntimeError as error:  # Drake reports numerical trouble by raising
-        raise IKError(index, f"solver error: {str(error).splitlines()[0]}") from None
-    q = np.asarray(result.GetSolution(ik.q()), float)
+    X_WT = volume.pose(u)
+    result, q, prog = _solve(robot, volume, X_WT, q_initial, index, pin=True)
+    if not result.is_success():
+        # The point pin stalls when the warm start's roll is far (≳ 90°) from the
+        # target's: approach with an orientation bound, which pulls from any angle,
+        # then pin exactly from there.
+        rough, q_rough, _ = _solve(robot, volume, X_WT, q_initial, index, pin=False)
+        if rough.is_success():
+            result, q, prog = _solve(robot, volume, X_WT, q_rough, index, pin=True)
     if not result.is_success():
         names = result.GetInfeasibleConstraintNames(prog)
         detail = f" (violated: {', '.join(names[:3])})" if names else ""

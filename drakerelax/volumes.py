@@ -211,7 +211,9 @@ class TruncatedCone(ViaVolume):
         self.upper = -self.lower
 
     def project(self, u):
-        u = super().project(u)
+        u = np.array(u, float)
+        u[0] = np.clip(u[0], self.lower[0], self.upper[0])
+        u[3:] = np.clip(u[3:], self.lower[3:], self.upper[3:])
         _project_disk(u, 1, 2, self.angle_tolerance)
         return u
 
@@ -318,12 +320,11 @@ class PoseBall(ViaVolume):
 
     def project(self, u):
         u = np.array(u, float)
-        if self.roll_free:
-            u[5] = wrap_angle(u[5])
-        u = np.clip(u, self.lower, self.upper)
+        u[5] = wrap_angle(u[5]) if self.roll_free else np.clip(u[5], self.lower[5],
+                                                                self.upper[5])
         norm = np.linalg.norm(u[:3])
         if norm > self.radius:
-            u[:3] *= self.radius / norm
+            u[:3] *= self.radius / norm if norm > 0 else 0.0
         _project_disk(u, 3, 4, self.axis_tolerance)
         return u
 

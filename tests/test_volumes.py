@@ -310,9 +310,6 @@ def test_project_maps_into_the_parameter_set(arc_volumes, ur5e_nominal):
         np.testing.assert_array_equal(volume.project(inside), inside)
 
 
-@pytest.mark.xfail(strict=True, reason="project() clips the tilt pair to the box before "
-                   "scaling onto the disk, so it is not the nearest point its docstring "
-                   "promises")
 def test_project_is_the_nearest_point(arc_volumes):
     volume = arc_volumes[0]
     alpha = math.radians(6.0)
@@ -365,6 +362,24 @@ def test_pose_ball_and_fixed_ik_put_the_tool_inside(ur5e, ur5e_nominal, case):
             assert inside(R, p), u
         R_t, p_t = as_matrices(volume.pose(u))
         assert fixed_inside(R_t, p_t, R, p)
+
+
+def test_roll_free_ik_far_from_the_warm_start(ur5e, ur5e_nominal):
+    R0, p0, rpy_deg = ur5e_nominal
+    volume, ball = ball_cases(rpy_deg, p0)["roll_free"]
+    u = np.zeros(6)
+    u[5] = 3.0
+    # Reachable: wrist_3 (about tool0's z) turned by ±3 rad, well inside its ±2π limits.
+    R_t, p_t = as_matrices(volume.pose(u))
+    reached = []
+    for sign in (+1, -1):
+        q = UR5E_Q + np.array([0, 0, 0, 0, 0, sign * 3.0])
+        R, p = as_matrices(ur5e.tool_pose(q))
+        reached.append(fixed_inside(R_t, p_t, R, p))
+    assert any(reached)
+    q = dr.solve_via_point(ur5e, volume, u, UR5E_Q, 0)
+    R, p = as_matrices(ur5e.tool_pose(q))
+    assert ball.inside(R, p) and fixed_inside(R_t, p_t, R, p)
 
 
 # ---------------------------------------------------------------------------- bad input
