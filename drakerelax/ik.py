@@ -13,8 +13,10 @@ Every solution is re-checked by forward kinematics against the volume; a failure
 :class:`~drakerelax.errors.IKError` naming the via-point and the reason.
 """
 
+import math
+
 import numpy as np
-from pydrake.math import RotationMatrix
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import IpoptSolver, SnoptSolver
 
@@ -28,15 +30,39 @@ _LEVER_M = 0.5
 _ROUGH_ANGLE_RAD = 0.05
 
 
+def _approach(robot, X_WT, q_initial, index):
+    """A configuration near the target pose, reached in steps of at most 60° along the
+    geodesic from the warm start's orientation, or None.
+
+    The point pin stalls when the warm start's orientation is far (≳ 90°) from the
+    target's, and an orientation bound stalls near 180°, where its gradient vanishes:
+    intermediate orientations avoid both. The volume's constraints are left out of
+    these rough steps (the intermediate poses need not lie in it)."""
+    R_start = robot.tool_pose(q_initial).rotation()
+    angle = R_start.inverse().multiply(X_WT.rotation()).ToAngleAxis().angle()
+    count = max(1, math.ceil(angle / (math.pi / 3)))
+    start, end = R_start.ToQuaternion(), X_WT.rotation().ToQuaternion()
+    q = q_initial
+    for k in range(1, count + 1):
+        R_k = RotationMatrix(start.slerp(k / count, end))
+        result, q, _ = _solve(robot, None, RigidTransform(R_k, X_WT.translation()), q,
+                              index, pin=False)
+        if not result.is_success():
+            return None
+    return q
+
+
 def _solve(robot, volume, X_WT, q_initial, index, pin):
-    """One SNOPT solve; ``pin`` pins the target pose exactly, else only roughly."""
+    """One SNOPT solve; ``pin`` pins the target pose exactly, else only roughly.
+    ``volume`` None leaves the volume's constraints out."""
     global _SOLVER
     if _SOLVER is None:
         _SOLVER = _solver()
     plant = robot.plant
     frame_G, frame_W = robot.tool_frame, plant.world_frame()
     ik = InverseKinematics(plant, with_joint_limits=True)
-    volume.add_constraints(ik, frame_G, frame_W)
+    if volume is not None:
+        volume.add_constraints(ik, frame_G, frame_W)
     tol, lever = PIN_TOL_M, _LEVER_M
     ik.AddPositionConstraint(frame_G, np.zeros(3), frame_W, X_WT,
                              np.full(3, -tol), np.full(3, tol))
@@ -95,12 +121,9 @@ def solve_via_point(robot, volume, u, q_initial, index):
     X_WT = volume.pose(u)
     result, q, prog = _solve(robot, volume, X_WT, q_initial, index, pin=True)
     if not result.is_success():
-        # The point pin stalls when the warm start's roll is far (≳ 90°) from the
-        # target's: approach with an orientation bound, which pulls from any angle,
-        # then pin exactly from there.
-        rough, q_rough, _ = _solve(robot, volume, X_WT, q_initial, index, pin=False)
-        if rough.is_success():
-            result, q, prog = _solve(robot, volume, X_WT, q_rough, index, pin=True)
+        q_near = _approach(robot, X_WT, q_initial, index)
+        if q_near is not None:
+            result, q, prog = _solve(robot, volume, X_WT, q_near, index, pin=True)
     if not result.is_success():
         names = result.GetInfeasibleConstraintNames(prog)
         detail = f" (violated: {', '.join(names[:3])})" if names else ""
