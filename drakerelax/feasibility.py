@@ -65,6 +65,19 @@ def _collect(violations, kind, t, values, limit, joint, sign):
                                     float(limit)))
 
 
+def _all_within(samples, robot):
+    """Quick test over all joints at once; the run-by-run report only when it fails."""
+    def slack(limit):  # the same slack as _collect's, bound by bound
+        return _SLACK * np.maximum(1.0, np.abs(np.where(np.isfinite(limit), limit, 0.0)))
+
+    def within(values, lower, upper):
+        return (np.all(values <= upper + slack(upper))
+                and np.all(values >= lower - slack(lower)))
+    return (within(samples.q, robot.position_lower, robot.position_upper)
+            and within(samples.qd, -robot.velocity_limits, robot.velocity_limits)
+            and within(samples.qdd, -robot.acceleration_limits, robot.acceleration_limits))
+
+
 def check_limits(samples, robot):
     """Check joint position, velocity and acceleration limits on the sample grid.
 
@@ -79,6 +92,8 @@ def check_limits(samples, robot):
     -------
     Feasibility
     """
+    if _all_within(samples, robot):
+        return Feasibility([])
     violations = []
     t = samples.t
     names = samples.joint_names

@@ -215,17 +215,21 @@ class Robot:
             poses = [self.tool_pose(q) for q in Q]
             return (np.array([X.rotation().matrix() for X in poses]),
                     np.array([X.translation() for X in poses]))
+        # Work in (3, 3, N) and (3, N) layouts: every matrix entry is one contiguous
+        # array over the configurations, so each step is a few vector operations.
         n = Q.shape[0]
-        R = np.broadcast_to(np.eye(3), (n, 3, 3))
-        p = np.zeros((n, 3))
+        R = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, n))
+        p = np.zeros((3, n))
         for kind, R_fixed, p_fixed, axis, index in self._chain:
-            p = p + R @ p_fixed
-            R = R @ R_fixed
+            if np.any(p_fixed):
+                p = p + np.einsum("ijn,j->in", R, p_fixed)
+            if not np.array_equal(R_fixed, np.eye(3)):
+                R = np.einsum("ijn,jk->ikn", R, R_fixed)
             if kind == "R":
-                R = R @ _axis_angle_matrices(axis, Q[:, index])
+                R = _rotate_about(R, axis, Q[:, index])
             elif kind == "P":
-                p = p + (R @ axis) * Q[:, index, None]
-        return R, p
+                p = p + np.einsum("ijn,j->in", R, axis) * Q[:, index]
+        return np.moveaxis(R, 2, 0), p.T
 
     def tool_positions(self, Q):
         """Tool-point positions p_WG, shape (N, 3), for configurations Q (N, nq)."""
@@ -248,6 +252,25 @@ def _merge_fixed(chain):
         else:
             merged.append((kind, R, p, axis, index))
     return merged
+
+
+def _rotate_about(R, axis, angles):
+    """R · Rot(axis, angle) for N frames given as R of shape (3, 3, N).
+
+    Joint axes are nearly always a coordinate axis of the joint frame; then the product
+    only mixes two columns of R, which is several times faster than a batched matmul.
+    """
+    k = int(np.argmax(np.abs(axis)))
+    if abs(abs(axis[k]) - 1.0) < 1e-15:
+        angles = angles * np.sign(axis[k])
+        i, j = (k + 1) % 3, (k + 2) % 3
+        c, s = np.cos(angles), np.sin(angles)
+        out = np.empty((3, 3, R.shape[2]))
+        out[:, k] = R[:, k]
+        out[:, i] = c * R[:, i] + s * R[:, j]
+        out[:, j] = c * R[:, j] - s * R[:, i]
+        return out
+    return np.einsum("ijn,njk->ikn", R, _axis_angle_matrices(axis, angles))
 
 
 def _axis_angle_matrices(axis, angles):

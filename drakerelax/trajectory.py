@@ -81,13 +81,23 @@ class JointTrajectory:
         spline = self._path if order == 0 else self._path_derivatives[order - 1]
         return spline(np.clip(sigma, 0.0, 1.0))
 
+    def path_derivatives(self, sigma):
+        """Q̃ and its first three derivatives at arc lengths ``sigma``, each (N, nq),
+        in one pass over the pieces of the spline: one interval search, not four."""
+        x, c = self._path.x, self._path.c
+        sigma = np.clip(np.asarray(sigma, float), 0.0, 1.0)
+        piece = np.clip(np.searchsorted(x, sigma, side="right") - 1, 0, len(x) - 2)
+        h = (sigma - x[piece])[:, None]
+        c3, c2, c1, c0 = c[0, piece], c[1, piece], c[2, piece], c[3, piece]
+        return (((c3 * h + c2) * h + c1) * h + c0, (3.0 * c3 * h + 2.0 * c2) * h + c1,
+                6.0 * c3 * h + 2.0 * c2, 6.0 * c3)
+
     def evaluate(self, t):
         """q, q̇, q̈, q⃛ at the times ``t``: four arrays of shape (N, nq)."""
         s, sd, sdd, sddd = self.motion_law.evaluate(t)
-        s = np.clip(s, 0.0, 1.0)
-        Q1, Q2, Q3 = (d(s) for d in self._path_derivatives)
+        Q0, Q1, Q2, Q3 = self.path_derivatives(s)
         sd_, sdd_, sddd_ = sd[:, None], sdd[:, None], sddd[:, None]
-        return (self._path(s), Q1 * sd_, Q2 * sd_**2 + Q1 * sdd_,
+        return (Q0, Q1 * sd_, Q2 * sd_**2 + Q1 * sdd_,
                 Q3 * sd_**3 + 3.0 * Q2 * sd_ * sdd_ + Q1 * sddd_)
 
     def positions(self, t):
