@@ -58,7 +58,6 @@ class JointTrajectory:
 
     def __init__(self, path_spline, motion_law, via_q, via_sigma, path_length, joint_names):
         self._path = path_spline
-        self._path_derivatives = [path_spline.derivative(k) for k in (1, 2, 3)]
         self.motion_law = motion_law
         self.duration = motion_law.duration
         self.via_q = via_q
@@ -78,8 +77,7 @@ class JointTrajectory:
 
     def path(self, sigma, order=0):
         """The joint path Q̃ (or its ``order``-th derivative) at arc lengths ``sigma``."""
-        spline = self._path if order == 0 else self._path_derivatives[order - 1]
-        return spline(np.clip(sigma, 0.0, 1.0))
+        return self._path(np.clip(sigma, 0.0, 1.0), order)
 
     def path_derivatives(self, sigma):
         """Q̃ and its first three derivatives at arc lengths ``sigma``, each (N, nq),
