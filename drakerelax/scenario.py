@@ -388,6 +388,49 @@ class Scenario:
         self.motion_law = build_motion_law(spec)
         self.robot, self.q_seed = build_robot(spec, base_dir)
 
+    @classmethod
+    def from_parts(cls, robot, q_seed, volumes, motion_law, name="scenario",
+                   cost="max_joint_jerk", sample_rate_hz=250.0, optimizer=None):
+        """A scenario built in Python rather than read from YAML.
+
+        Parameters
+        ----------
+        robot : Robot
+        q_seed : array-like, shape (nq,)
+        volumes : list of ViaVolume
+        motion_law : MotionLaw
+        cost : str or callable
+            A name from :data:`~drakerelax.costs.COSTS`, or ``cost(samples) -> float``.
+        optimizer : OptimizerSpec, optional
+        """
+        self = cls.__new__(cls)
+        self.spec = None
+        self.name = name
+        if callable(cost):
+            self.cost_name = getattr(cost, "__name__", "custom")
+            self.cost, self.units = cost, ""
+        else:
+            if cost not in COSTS:
+                raise ScenarioError(f"cost: unknown cost '{cost}' (known: {', '.join(COSTS)})")
+            self.cost_name = cost
+            self.cost, self.units = COSTS[cost]
+        if not sample_rate_hz > 0:
+            raise ScenarioError(f"sample_rate_hz: must be positive, got {sample_rate_hz}")
+        self.sample_rate_hz = float(sample_rate_hz)
+        self.optimizer = optimizer if optimizer is not None else OptimizerSpec()
+        self._check_optimizer(self.optimizer)
+        if len(volumes) < 2:
+            raise ScenarioError(f"path: needs at least 2 via-volumes, got {len(volumes)}")
+        self.volumes = list(volumes)
+        motion_law.check()
+        self.motion_law = motion_law
+        self.robot = robot
+        try:
+            self.q_seed = robot.check_joint_vector("robot.q_seed", q_seed)
+        except DrakeRelaxError as error:
+            raise ScenarioError(str(error)) from None
+        return self
+
     @staticmethod
     def _check_optimizer(o):
         if o.iterations < 0:

@@ -140,3 +140,27 @@ def test_motion_law_search_keeps_ends_and_lowers_cost(small):
     # the cost claimed is the cost of that law on the initial path
     samples = base.trajectory.with_motion_law(law).sample(small.sample_rate_hz)
     assert np.max(np.abs(samples.qddd)) == pytest.approx(history[-1], rel=1e-9)
+
+
+def test_scenario_from_python_parts_with_a_custom_cost():
+    from pydrake.math import RollPitchYaw
+    robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0")
+    q0 = np.array([0.2, -1.3, 1.5, -1.8, -1.5, 0.1])
+    X0 = robot.tool_pose(q0)
+    rpy = np.degrees(RollPitchYaw(X0.rotation()).vector())
+    volumes = [dr.PoseBall(X0.translation() + [0.0, 0.04 * k, 0.0], rpy, 0.003, 10, 180)
+               for k in range(5)]
+
+    def peak_speed(samples):
+        return float(np.max(np.abs(samples.qd)))
+
+    scenario = dr.Scenario.from_parts(robot, q0, volumes, dr.MinimumJerk(2.0), name="seam",
+                                      cost=peak_speed)
+    result = dr.optimize(scenario, iterations=2)
+    assert result.cost_name == "peak_speed"
+    q_via = np.array([p.q for p in result.via_points])
+    rebuilt = build_trajectory(robot, q_via, scenario.motion_law, scenario.sample_rate_hz)
+    assert peak_speed(rebuilt.sample(250)) == pytest.approx(result.cost, rel=1e-12)
+    assert result.cost <= result.initial_cost
+    with pytest.raises(dr.ScenarioError, match="q_seed"):
+        dr.Scenario.from_parts(robot, q0[:3], volumes, dr.MinimumJerk(2.0))
