@@ -24,8 +24,17 @@ PACKAGE_NAME = "drakerelax"
 
 
 def models_dir():
-    """The folder of bundled models (``package://drakerelax/...``)."""
-    return Path(str(resources.files("drakerelax.models")))
+    """The folder of bundled models (``package://drakerelax/...``).
+
+    Installed, it is the package ``drakerelax.models``. Imported from a source checkout
+    (``python -m pytest`` at the top of the repository puts the checkout first on the
+    path), it is the checkout's top-level ``models/`` folder, which the installed
+    package maps to ``drakerelax.models``.
+    """
+    try:
+        return Path(str(resources.files("drakerelax.models")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parents[1] / "models"
 
 
 def resolve_model(model, relative_to=None):

@@ -159,3 +159,12 @@ def test_console_script_is_installed():
     assert script.exists()
     completed = subprocess.run([str(script), "--help"], capture_output=True, text=True)
     assert completed.returncode == 0 and "demo" in completed.stdout
+
+
+def test_bundled_models_load_from_any_folder(tmp_path):
+    code = ("import drakerelax as dr; s = dr.load_scenario(dr.bundled_scenario('carm_case_b')); "
+            "print(len(s.volumes), s.robot.joint_names[0])")
+    completed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                               cwd=tmp_path, timeout=300)
+    assert completed.returncode == 0, completed.stderr
+    assert completed.stdout.split() == ["21", "joint_a1"]
