@@ -16,7 +16,11 @@ from drakerelax.evaluate import Evaluation, Evaluator
 from drakerelax.feasibility import Feasibility, Violation, check_limits
 from drakerelax.ik import solve_via_point
 from drakerelax.motion_laws import MinimumJerk, MotionLaw, Nodes, Trapezoidal
+from drakerelax.s_curve import SCurve
+from drakerelax.envelope import speed_envelope, trajectory_envelope
+from drakerelax.approach import JointMove, robot_program
 from drakerelax.optimize import optimize, optimize_motion_law
+from drakerelax.report import write_report
 from drakerelax.results import Result, ViaPoint
 from drakerelax.robot import Robot
 from drakerelax.scenario import (Scenario, ScenarioSpec, bundled_scenario, expand,
@@ -34,5 +38,6 @@ __all__ = [
     "ViaPoint", "ViaVolume", "Violation", "build_trajectory", "bundled_scenario",
     "check_limits", "expand", "load_scenario", "max_joint_acceleration", "max_joint_jerk",
     "optimize", "optimize_motion_law", "rms_joint_jerk", "scenario_from_yaml",
-    "solve_via_point",
+    "solve_via_point", "write_report",
+    "SCurve", "speed_envelope", "trajectory_envelope", "JointMove", "robot_program",
 ]

@@ -8,7 +8,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from drakerelax.errors import DrakeRelaxError
+from drakerelax.approach import robot_program
+from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.optimize import optimize
 from drakerelax.scenario import bundled_scenario, dump_spec, expand, load_scenario, load_spec
 
@@ -54,12 +55,33 @@ def _row(case, scenario, result):
     paper_text = (f"{paper[0]:g} → {paper[1]:g} ({paper[0] / paper[1]:.2f}×)" if paper else "")
     return [case, law, f"{result.initial_cost:.2f}", f"{result.cost:.2f}",
             f"{result.reduction:.2f}×", paper_text, f"{result.wall_time_s:.1f}",
-            str(result.evaluations), "yes" if result.feasible else "NO"]
+            str(result.evaluations), "yes" if result.feasible else "NO",
+            *_envelope_cells(result.envelope)]
+
+
+def _envelope_cells(envelope):
+    """The table's speed-envelope cells: shortest traversal, margin @ time."""
+    if envelope is None:
+        return ["-", "-"]
+    return [f"{envelope.min_duration_s:.2f}",
+            f"{envelope.margin:.3f} @ {envelope.law.time_s:.2f} s"]
+
+
+def _envelope_line(result):
+    """One line on the speed envelope of the final (and initial) path."""
+    e, e0 = result.envelope, result.initial_envelope
+    if e is None:
+        return "speed envelope: not available (no finite joint limits, or toppra failed)"
+    initial = (f"; initial path: {e0.min_duration_s:.3f} s, margin {e0.margin:.3f}"
+               if e0 is not None else "")
+    return (f"speed envelope (toppra): shortest traversal {e.min_duration_s:.3f} s "
+            f"(T = {result.duration_s:g} s); margin {e.margin:.3f} at t = {e.law.time_s:.2f} s, "
+            f"{e.law.limit}{initial}")
 
 
 def _print_table(rows, iterations):
     header = ["case", "motion law", "initial", f"after {iterations} it.", "reduction",
-              "paper (rad/s³)", "wall s", "evals", "feasible"]
+              "paper (rad/s³)", "wall s", "evals", "feasible", "T_min s", "margin"]
     widths = [max(len(str(r[k])) for r in rows + [header]) for k in range(len(header))]
     line = "  ".join(h.ljust(w) for h, w in zip(header, widths))
     print(line)
@@ -70,6 +92,8 @@ def _print_table(rows, iterations):
 
 def cmd_demo(args):
     cases = ["A", "B"] if args.case is None else [args.case.upper()]
+    if args.report and not args.out:
+        args.out = "out"  # each report goes next to its case's files: out/case_x/
     rows, results = [], []
     for case in cases:
         scenario = load_scenario(bundled_scenario(f"carm_case_{case.lower()}"))
@@ -79,6 +103,10 @@ def cmd_demo(args):
         if args.out:
             out = Path(args.out) / f"case_{case.lower()}"
             result.save(out)
+            if args.report:
+                from drakerelax.report import write_report
+                report = write_report(result, out / "report.html", scenario)
+                print(f"case {case}: report written to {report.resolve()}")
         if result.motion_law_history:
             print(f"case {case}: the trapezoidal law costs {result.motion_law_history[0]:.2f} "
                   f"{result.units} on the initial path; optimising its nodes brings it to "
@@ -98,13 +126,30 @@ def cmd_demo(args):
 
 def cmd_optimize(args):
     scenario = load_scenario(args.scenario)
+    home = getattr(scenario, "home", None)
+    if args.with_approach and home is None:
+        raise ScenarioError("robot.home: needed for --with-approach (the rest configuration "
+                            "the approach starts from and the retract returns to)")
     result = _run(scenario, args.iterations, scenario.name, args.time_budget)
+    if args.with_approach:
+        robot = scenario.robot
+        result.program = robot_program(result.trajectory, home, robot.velocity_limits,
+                                       robot.acceleration_limits, robot.jerk_limits,
+                                       scenario.sample_rate_hz)
     out = Path(args.out)
     result.save(out)
+    if args.report:
+        from drakerelax.report import write_report
+        print(f"report written to {write_report(result, out / 'report.html', scenario).resolve()}")
     print(f"{scenario.name}: {result.cost_name} {result.initial_cost:.4g} → {result.cost:.4g} "
           f"{result.units} ({result.reduction:.2f}×) in {result.iterations} sweeps, "
           f"{result.evaluations} evaluations, {result.wall_time_s:.1f} s "
           f"(stopped by {result.stopped_by})")
+    print(_envelope_line(result))
+    if result.program is not None:
+        print("program: " + ", ".join(f"{s.name} {s.duration_s:.3f} s"
+                                      for s in result.program.segments)
+              + " (trajectory.csv: column 'segment')")
     print(f"files written to {out.resolve()}")
     if not result.feasible:
         print("no feasible trajectory:", file=sys.stderr)
@@ -128,12 +173,19 @@ def build_parser():
     demo.add_argument("--case", choices=["A", "B", "a", "b"], help="one case (default: both)")
     demo.add_argument("--iterations", type=int, default=None, help="sweeps (default 10)")
     demo.add_argument("--out", default=None, help="write each case's files into DIR/case_x")
+    demo.add_argument("--report", action="store_true",
+                      help="also write report.html into each case's folder (default DIR: ./out)")
     demo.set_defaults(func=cmd_demo)
     opt = sub.add_parser("optimize", help="optimise a scenario file and write its results")
     opt.add_argument("scenario", help="scenario YAML file")
     opt.add_argument("--iterations", type=int, default=None, help="sweeps (default: the file's)")
     opt.add_argument("--time-budget", type=float, default=None, help="wall-time budget, s")
     opt.add_argument("--out", default="out", help="output folder (default: ./out)")
+    opt.add_argument("--report", action="store_true",
+                     help="also write report.html (3D scene, plots, summary) into the folder")
+    opt.add_argument("--with-approach", action="store_true",
+                     help="export approach from robot.home + motion + retract to home "
+                          "(jerk-limited joint moves) in trajectory.csv, with a 'segment' column")
     opt.set_defaults(func=cmd_optimize)
     show = sub.add_parser("show", help="print a scenario with every shorthand expanded")
     show.add_argument("scenario", help="scenario YAML file")

@@ -99,6 +99,10 @@ class Evaluator:
         q = self.solve_ik(u, base)
         trajectory = build_trajectory(self.robot, q, self.motion_law, self.sample_rate_hz,
                                       self.resolution)
+        if getattr(self.motion_law, "needs_path_length", False):
+            # s_curve: bound once, to the first (nominal) path's length; see s_curve.py.
+            self.motion_law = self.motion_law.for_path_length(trajectory.path_length)
+            trajectory = trajectory.with_motion_law(self.motion_law)
         return self._score(u, q, trajectory)
 
     def evaluate_motion_law(self, motion_law, base):

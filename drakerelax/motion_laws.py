@@ -188,7 +188,8 @@ class MinimumJerk(MotionLaw):
         ])
 
 
-#: The motion-law types by their scenario key.
+#: The motion-law types of this module by their scenario key (the jerk-limited
+#: ``s_curve`` law, built on ruckig, is in :mod:`drakerelax.s_curve`).
 MOTION_LAW_TYPES = {cls.kind: cls for cls in (Trapezoidal, MinimumJerk, Nodes)}
 
 
@@ -198,4 +199,3 @@ def nodes_from(law, count):
     values = law.evaluate(times)[0]
     values[0], values[-1] = 0.0, 1.0
     return Nodes(law.duration, values)
-

@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+from drakerelax.envelope import trajectory_envelope
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.evaluate import Evaluator
 from drakerelax.motion_laws import Nodes, nodes_from
@@ -232,7 +233,19 @@ def optimize(scenario, iterations=None, time_budget_s=None, callback=None,
         stopped_by = "callback"
     except KeyboardInterrupt:
         stopped_by = "interrupted"
-    return result()
+    final = result()
+    # Once, on the final result only (never inside the search): ~30 ms per path.
+    final.envelope = _envelope(scenario.robot, final.trajectory)
+    final.initial_envelope = _envelope(scenario.robot, final.initial_trajectory)
+    return final
+
+
+def _envelope(robot, trajectory):
+    """The speed envelope (toppra) of a trajectory; None when it cannot be computed."""
+    try:
+        return trajectory_envelope(trajectory, robot.velocity_limits, robot.acceleration_limits)
+    except DrakeRelaxError:
+        return None
 
 
 def _result(scenario, evaluator, initial, best, history, started, stopped_by, initial_law,
@@ -250,4 +263,5 @@ def _result(scenario, evaluator, initial, best, history, started, stopped_by, in
         initial_via_points=via_points_of(robot, volumes, initial),
         initial_feasibility=initial.feasibility,
         motion_law=best.trajectory.motion_law, initial_motion_law=initial_law,
-        motion_law_history=law_history, ik_solves=evaluator.ik_solves)
+        motion_law_history=law_history, ik_solves=evaluator.ik_solves,
+        scenario_object=scenario)

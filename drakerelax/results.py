@@ -20,7 +20,10 @@ def write_atomically(path, text):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    umask = os.umask(0)
+    os.umask(umask)
     try:
+        os.chmod(temporary, 0o666 & ~umask)  # mkstemp makes it owner-only; outputs are not
         with os.fdopen(handle, "w", newline="") as stream:
             stream.write(text)
             stream.flush()
@@ -104,6 +107,15 @@ class Result:
     initial_motion_law: object = None
     motion_law_history: list = None
     ik_solves: int = 0
+    #: Speed envelopes (drakerelax.envelope.Envelope) of the final and the initial path
+    #: under their laws; set by optimize on the final result only (None on callbacks).
+    envelope: object = None
+    initial_envelope: object = None
+    #: Approach + motion + retract (drakerelax.approach.Program); when set, save() writes
+    #: the whole program to trajectory.csv with a ``segment`` column.
+    program: object = None
+    #: The Scenario optimised (for the report: robot model, volumes, limits); not saved.
+    scenario_object: object = field(default=None, repr=False, compare=False)
 
     @property
     def reduction(self):
@@ -132,14 +144,29 @@ class Result:
         if self.motion_law_history:
             out["motion_law_history"] = [float(c) for c in self.motion_law_history]
             out["motion_law_nodes"] = _floats(self.motion_law.values)
+        if self.envelope is not None:
+            e = self.envelope
+            out.update({"min_duration_s": float(e.min_duration_s),
+                        "envelope_margin": float(e.margin),
+                        "envelope_margin_time_s": float(e.law.time_s),
+                        "envelope_margin_sigma": float(e.law.sigma),
+                        "envelope_limit": e.law.limit})
+        if self.initial_envelope is not None:
+            out["initial_envelope"] = self.initial_envelope.as_dict()
+        if self.program is not None:
+            out["segments"] = self.program.as_dict()
         return out
 
     def trajectory_csv(self):
-        samples = self.trajectory.sample(self.sample_rate_hz)
-        header = ",".join(["t"] + list(samples.joint_names))
+        program = self.program is not None
+        source = self.program if program else self.trajectory
+        samples = source.sample(self.sample_rate_hz)
+        header = ",".join(["t"] + list(samples.joint_names) + (["segment"] if program else []))
         rows = np.column_stack([samples.t, samples.q])
         # repr-precision floats: 17 significant digits, so others can differentiate.
         lines = [",".join(repr(float(v)) for v in row) for row in rows]
+        if program:
+            lines = [f"{line},{name}" for line, name in zip(lines, samples.segment)]
         return header + "\n" + "\n".join(lines) + "\n"
 
     def save(self, out_dir):

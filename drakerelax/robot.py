@@ -108,6 +108,8 @@ class Robot:
         else:
             self.acceleration_limits = self.check_joint_vector(
                 "robot.acceleration_limits", acceleration_limits, positive=True)
+        #: rad/s³ (m/s³), for jerk-limited joint moves; none (inf) unless the scenario gives them.
+        self.jerk_limits = np.full(self.num_positions, np.inf)
         self._chain = self._serial_chain()
 
     # -- construction helpers -------------------------------------------------------

@@ -25,6 +25,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from drakerelax.costs import COSTS
 from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.motion_laws import MinimumJerk, Nodes, Trapezoidal
+from drakerelax.s_curve import SCurve
 from drakerelax.robot import Robot, models_dir, resolve_model
 from drakerelax.volumes import FixedPose, PoseBall, TruncatedCone
 
@@ -38,6 +39,8 @@ class RobotSpec:
     tool_frame: str = ""                   #: G; +z is the approach axis
     q_seed: list[float] = field(default_factory=list)  #: IK warm start of via-point 0
     acceleration_limits: Optional[list[float]] = None  #: rad/s², when the model has none
+    jerk_limits: Optional[list[float]] = None  #: rad/s³, for the approach/retract moves
+    home: Optional[list[float]] = None     #: rest configuration for approach/retract moves
     base_position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     base_rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
 
@@ -116,11 +119,21 @@ class NodesSpec:
 
 
 @dataclass
+class SCurveSpec:
+    """Jerk-limited law (ruckig) with tool-point limits, stretched to ``duration``."""
+    duration: float = 0.0
+    max_speed: float = 0.0          #: m/s along the tool path
+    max_acceleration: float = 0.0   #: m/s²
+    max_jerk: float = 0.0           #: m/s³
+
+
+@dataclass
 class MotionLawSpec:
     """The motion law: set exactly one key."""
     trapezoidal: Optional[TrapezoidalSpec] = None
     minimum_jerk: Optional[MinimumJerkSpec] = None
     nodes: Optional[NodesSpec] = None
+    s_curve: Optional[SCurveSpec] = None
 
 
 @dataclass
@@ -319,6 +332,9 @@ def build_motion_law(spec):
             return Trapezoidal(values.duration, values.accel_fraction, values.nodes)
         if kind == "minimum_jerk":
             return MinimumJerk(values.duration)
+        if kind == "s_curve":  # unbound: the evaluator gives it the nominal path length
+            return SCurve(values.duration, values.max_speed, values.max_acceleration,
+                          values.max_jerk)
         return Nodes(values.duration, values.values)
     except DrakeRelaxError as error:
         raise ScenarioError(str(error)) from None
@@ -338,12 +354,28 @@ def build_robot(spec, base_dir):
         if r.acceleration_limits is not None:
             robot.acceleration_limits = robot.check_joint_vector(
                 "robot.acceleration_limits", r.acceleration_limits, positive=True)
+        if r.jerk_limits is not None:
+            robot.jerk_limits = robot.check_joint_vector("robot.jerk_limits", r.jerk_limits,
+                                                         positive=True)
         q_seed = robot.check_joint_vector("robot.q_seed", r.q_seed)
     except DrakeRelaxError as error:
         raise ScenarioError(str(error)) from None
     if not robot.within_position_limits(q_seed):
         raise ScenarioError("robot.q_seed: outside the joint position limits")
     return robot, q_seed
+
+
+def build_home(spec, robot):
+    """``robot.home`` as a joint vector within the position limits, or None."""
+    if spec.robot.home is None:
+        return None
+    try:
+        home = robot.check_joint_vector("robot.home", spec.robot.home)
+    except DrakeRelaxError as error:
+        raise ScenarioError(str(error)) from None
+    if not robot.within_position_limits(home):
+        raise ScenarioError("robot.home: outside the joint position limits")
+    return home
 
 
 def _vec3(v, where):
@@ -362,6 +394,8 @@ class Scenario:
         The schema values as read (shorthands not expanded).
     robot : Robot
     q_seed : ndarray
+    home : ndarray or None
+        Rest configuration of the approach and retract moves (``robot.home``).
     volumes : list of ViaVolume
     motion_law : MotionLaw
     cost_name : str
@@ -387,10 +421,11 @@ class Scenario:
         self.volumes = build_volumes(spec)
         self.motion_law = build_motion_law(spec)
         self.robot, self.q_seed = build_robot(spec, base_dir)
+        self.home = build_home(spec, self.robot)
 
     @classmethod
     def from_parts(cls, robot, q_seed, volumes, motion_law, name="scenario",
-                   cost="max_joint_jerk", sample_rate_hz=250.0, optimizer=None):
+                   cost="max_joint_jerk", sample_rate_hz=250.0, optimizer=None, home=None):
         """A scenario built in Python rather than read from YAML.
 
         Parameters
@@ -402,6 +437,8 @@ class Scenario:
         cost : str or callable
             A name from :data:`~drakerelax.costs.COSTS`, or ``cost(samples) -> float``.
         optimizer : OptimizerSpec, optional
+        home : array-like, shape (nq,), optional
+            Rest configuration of approach and retract moves.
         """
         self = cls.__new__(cls)
         self.spec = None
@@ -427,6 +464,7 @@ class Scenario:
         self.robot = robot
         try:
             self.q_seed = robot.check_joint_vector("robot.q_seed", q_seed)
+            self.home = None if home is None else robot.check_joint_vector("robot.home", home)
         except DrakeRelaxError as error:
             raise ScenarioError(str(error)) from None
         return self

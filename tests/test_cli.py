@@ -168,3 +168,15 @@ def test_bundled_models_load_from_any_folder(tmp_path):
                                cwd=tmp_path, timeout=300)
     assert completed.returncode == 0, completed.stderr
     assert completed.stdout.split() == ["21", "joint_a1"]
+
+
+def test_outputs_are_written_with_the_usual_permissions(small_run):
+    import os
+    import stat
+    _, _, out = small_run
+    umask = os.umask(0)
+    os.umask(umask)
+    for name in ["summary.json", "trajectory.csv", "via_points.json"]:
+        mode = stat.S_IMODE(os.stat(out / name).st_mode)
+        assert mode == 0o666 & ~umask, (name, oct(mode))
+    assert not list(out.glob(".*.tmp"))  # no temporary file left behind

@@ -1,0 +1,301 @@
+"""The HTML report: one offline file, the right numbers, no server left behind, and a
+real browser (headless Chromium) that draws the 3D scene and decodes every plot."""
+
+import os
+import html
+import re
+import shutil
+import socket
+import subprocess
+import tempfile
+import threading
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import drakerelax as dr
+import drakerelax.report as report_module
+from drakerelax.errors import DrakeRelaxError
+from small_case import small_carm_yaml
+
+
+@pytest.fixture(scope="module")
+def small():
+    return dr.scenario_from_yaml(small_carm_yaml())
+
+
+@pytest.fixture(scope="module")
+def small_result(small):
+    return dr.optimize(small, iterations=1)
+
+
+def _os_threads():
+    return len(os.listdir("/proc/self/task"))
+
+
+@pytest.fixture(scope="module")
+def generated(small_result, tmp_path_factory):
+    """The small case's report, written with the Meshcat port and the thread counts seen
+    before, during and after."""
+    ports = []
+    original = report_module._new_meshcat
+
+    def recording():
+        meshcat = original()
+        ports.append(meshcat.port())
+        return meshcat
+
+    path = tmp_path_factory.mktemp("report") / "report.html"
+    before = (threading.active_count(), _os_threads())
+    report_module._new_meshcat = recording
+    try:
+        written = dr.write_report(small_result, path)
+    finally:
+        report_module._new_meshcat = original
+    after = (threading.active_count(), _os_threads())
+    return {"path": written, "text": written.read_text(encoding="utf-8"), "ports": ports,
+            "before": before, "after": after}
+
+
+class _Links(HTMLParser):
+    """Every src/href in a document, and in the documents of its iframes' srcdoc."""
+
+    def __init__(self):
+        super().__init__()
+        self.links, self.tags, self.images = [], [], 0
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        attrs = dict(attrs)
+        if tag == "img":
+            self.images += 1
+        for key in ("src", "href"):
+            if attrs.get(key) is not None:
+                self.links.append((tag, key, attrs[key]))
+        if tag == "iframe" and attrs.get("srcdoc"):
+            inner = _Links()
+            inner.feed(attrs["srcdoc"])
+            self.links += inner.links
+            self.tags += inner.tags
+
+
+def _links(text):
+    parser = _Links()
+    parser.feed(text)
+    return parser
+
+
+# --- the file -------------------------------------------------------------------------------
+def test_report_references_no_external_url(generated):
+    parser = _links(generated["text"])
+    assert "iframe" in parser.tags and "canvas" not in parser.tags  # the scene is embedded
+    for tag, key, value in parser.links:
+        assert value.startswith("data:") or value.startswith("#"), (tag, key, value[:80])
+    # Nor anywhere in the inline code (the iframe's document unescaped): the only hosts
+    # named are the XHTML namespace, an identifier that is never fetched, and the
+    # page's own origin (Meshcat's websocket, which a static page never opens).
+    code = html.unescape(generated["text"])
+    hosts = set(re.findall(r"(?:https?|wss?|ftp)://([^/\s\"'<>`]+)", code))
+    assert hosts <= {"www.w3.org", "${location.host}"}, hosts
+    assert "//cdn." not in generated["text"]
+
+
+def test_report_shows_the_result(small, small_result, generated):
+    text = generated["text"]
+    assert f"{small_result.initial_cost:.4g} {small_result.units}" in text
+    assert f"{small_result.cost:.4g} {small_result.units}" in text
+    assert f"{small_result.reduction:.2f}×" in text
+    assert ">evaluations<" in text and str(small_result.evaluations) in text
+    assert "envelope margin" in text
+    rows = re.findall(r'<tr class="(inside|outside)" data-index="(\d+)"', text)
+    assert [int(i) for _, i in rows] == list(range(len(small.volumes)))
+    assert all(kind == "inside" for kind, _ in rows)
+    # four plots, each a PNG data URI with a PNG signature
+    images = re.findall(r'<img alt="[^"]*" src="data:image/png;base64,([^"]+)"', text)
+    assert len(images) == 4
+    import base64
+    assert all(base64.b64decode(data)[:8] == b"\x89PNG\r\n\x1a\n" for data in images)
+
+
+def test_report_leaves_no_server_or_thread_running(generated):
+    assert generated["after"] == generated["before"]
+    (port,) = generated["ports"]
+    with socket.socket() as probe:
+        assert probe.connect_ex(("localhost", port)) != 0, "Meshcat still listening"
+
+
+def test_a_taken_port_does_not_matter(small_result, tmp_path):
+    taken = []
+    for port in (7000, 7001):  # Meshcat's own default range starts at 7000
+        s = socket.socket()
+        try:
+            s.bind(("localhost", port))
+            s.listen()
+            taken.append(s)
+        except OSError:
+            s.close()  # already taken by someone else: fine, that is the point
+    try:
+        path = dr.write_report(small_result, tmp_path / "report.html")
+    finally:
+        for s in taken:
+            s.close()
+    assert path.stat().st_size > 100_000
+
+
+def test_report_needs_the_scenario(small_result, tmp_path):
+    import dataclasses
+    bare = dataclasses.replace(small_result, scenario_object=None)
+    with pytest.raises(DrakeRelaxError, match="scenario"):
+        dr.write_report(bare, tmp_path / "report.html")
+
+
+def test_strict_path_report_shows_zero_deviation(tmp_path):
+    robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0")
+    q_a = np.array([0.2, -1.3, 1.5, -1.8, -1.5, 0.1])
+    q_b = np.array([0.8, -1.0, 1.1, -1.7, -1.4, 0.5])
+    from pydrake.math import RollPitchYaw
+    entries = []
+    for s in np.linspace(0, 1, 4):
+        X = robot.tool_pose((1 - s) * q_a + s * q_b)
+        rpy = np.degrees(RollPitchYaw(X.rotation()).vector())
+        entries.append("  - fixed_pose: {position: [%s], rpy_deg: [%s]}" % (
+            ", ".join(repr(float(v)) for v in X.translation()),
+            ", ".join(repr(float(v)) for v in rpy)))
+    text = f"""
+name: strict
+robot: {{model: package://drakerelax/robots/ur5e.urdf, tool_frame: tool0,
+        q_seed: {[float(v) for v in q_a]}, acceleration_limits: [10, 10, 10, 10, 10, 10]}}
+path:
+{chr(10).join(entries)}
+motion_law: {{minimum_jerk: {{duration: 2.0}}}}
+"""
+    scenario = dr.scenario_from_yaml(text)
+    result = dr.optimize(scenario, iterations=1)
+    page = dr.write_report(result, tmp_path / "report.html", scenario).read_text()
+    rows = re.findall(r'<tr class="\w+" data-index="(\d+)" data-deviation-m="([^"]+)" '
+                      r'data-deviation-rad="([^"]+)">.*?<td class="num deviation-mm">([^<]+)'
+                      r'</td><td class="num deviation-deg">([^<]+)</td>', page)
+    assert len(rows) == len(scenario.volumes) == 4
+    for _, metres, radians, shown_mm, shown_deg in rows:
+        assert float(metres) <= 1e-5 and float(radians) <= 1e-4  # membership tolerances
+        assert float(shown_mm) == 0.0 and float(shown_deg) == 0.0, (shown_mm, shown_deg)
+    assert "fixed_pose" in page
+
+
+def test_shell_sector_mesh_is_the_volume(small):
+    volume = small.volumes[2]
+    vertices, faces = report_module.shell_sector_mesh(
+        volume.apex, volume.direction, volume.radius, volume.distance_tolerance,
+        volume.angle_tolerance)
+    r = np.linalg.norm(vertices - volume.apex, axis=1)
+    assert np.all(r >= volume.radius - volume.distance_tolerance - 1e-12)
+    assert np.all(r <= volume.radius + volume.distance_tolerance + 1e-12)
+    cos = (vertices - volume.apex) @ volume.direction / r
+    assert np.all(np.arccos(np.clip(cos, -1, 1)) <= volume.angle_tolerance + 1e-12)
+    # both caps and the rim are reached, and the surface is closed (every edge shared
+    # by exactly two triangles)
+    assert r.min() == pytest.approx(volume.radius - volume.distance_tolerance)
+    assert r.max() == pytest.approx(volume.radius + volume.distance_tolerance)
+    edges = {}
+    for a, b, c in faces:
+        for e in ((a, b), (b, c), (c, a)):
+            key = tuple(sorted(e))
+            edges[key] = edges.get(key, 0) + 1
+    assert set(edges.values()) == {2}
+
+
+# --- a real browser -----------------------------------------------------------------------
+def _chromium():
+    for name in (os.environ.get("DRAKERELAX_CHROMIUM"), "chromium", "chromium-browser",
+                 "google-chrome"):
+        if name and shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+def _run_chromium(binary, url, *mode):
+    with tempfile.TemporaryDirectory() as profile:
+        command = [binary, "--headless", "--no-sandbox", "--disable-gpu", "--use-gl=swiftshader",
+                   "--enable-unsafe-swiftshader", "--disable-background-networking",
+                   "--disable-component-update", "--no-first-run",
+                   f"--user-data-dir={profile}", "--window-size=1200,900",
+                   "--virtual-time-budget=2000", *mode, url]
+        return subprocess.run(command, capture_output=True, text=True, timeout=150)
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    binary = _chromium()
+    if binary is None:
+        reason = ("Chromium not found (Debian: apt-get install chromium; .ci/run installs "
+                  "it): the browser test of the report cannot run here")
+        print(reason)
+        pytest.skip(reason)
+    return binary
+
+
+def test_browser_draws_the_scene_and_decodes_every_plot(chromium, generated, tmp_path):
+    url = generated["path"].resolve().as_uri()
+    # 1. the DOM after the page's own check of its images
+    dom = _run_chromium(chromium, url, "--dump-dom")
+    body = re.search(r"<body[^>]*>", dom.stdout)
+    assert body, f"no DOM from Chromium: {dom.stderr[-2000:]}"
+    images = _links(generated["text"]).images
+    assert f'data-images="{images}/{images}"' in body.group(0), body.group(0)
+    assert 'data-images-ok="true"' in body.group(0)
+    # 2. the 3D view alone, filling the window: it must draw the (orange) robot, the
+    # (blue) volumes and more, not only Meshcat's grey background and grid.
+    shot = tmp_path / "scene.png"
+    run = _run_chromium(chromium, url + "#scene-only", f"--screenshot={shot}")
+    assert shot.is_file(), f"no screenshot: {run.stderr[-2000:]}"
+    from matplotlib.image import imread
+    pixels = imread(shot)[..., :3]
+    assert pixels.shape[:2] == (900, 1200)
+    saturation = pixels.max(axis=2) - pixels.min(axis=2)
+    coloured = saturation > 0.25
+    assert coloured.mean() > 0.01, f"only {100 * coloured.mean():.2f} % coloured pixels"
+    red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    orange = coloured & (red > 0.5) & (red > green + 0.2) & (green > blue)
+    assert orange.mean() > 0.005, "no robot in the view"
+    assert (coloured & (blue > red + 0.15)).sum() > 50, "no via-volume in the view"
+
+
+# --- the command line -------------------------------------------------------------------------
+def test_cli_optimize_report(tmp_path, capsys):
+    from drakerelax.cli import main
+    scenario = tmp_path / "small.yaml"
+    scenario.write_text(small_carm_yaml())
+    out = tmp_path / "out"
+    assert main(["optimize", str(scenario), "--iterations", "1", "--out", str(out),
+                 "--report"]) == 0
+    assert {"summary.json", "trajectory.csv", "via_points.json", "report.html"} <= {
+        p.name for p in out.iterdir()}
+    assert f"report written to {(out / 'report.html').resolve()}" in capsys.readouterr().out
+
+
+def test_cli_demo_report_defaults_to_out(tmp_path, monkeypatch, capsys):
+    from drakerelax.cli import main
+    monkeypatch.chdir(tmp_path)
+    main(["demo", "--case", "A", "--iterations", "0", "--report"])
+    report = tmp_path / "out" / "case_a" / "report.html"
+    assert report.is_file() and (report.parent / "summary.json").is_file()
+    assert f"case A: report written to {report.resolve()}" in capsys.readouterr().out
+
+
+def test_every_volume_type_is_drawn():
+    import gc
+    volumes = [dr.TruncatedCone([1.7, 0, 1], [1.7, 0, 0.25], 0.02, 6),
+               dr.PoseBall([0.5, 0.1, 0.4], [180, 0, 0], 0.01, 10, 180),
+               dr.FixedPose([0.5, 0.2, 0.4], [180, 0, 0])]
+    meshcat = report_module._new_meshcat()
+    try:
+        report_module._draw_volumes(meshcat, volumes, scale=0.1)
+        for path in ("/volumes/000_truncated_cone", "/volumes/001_pose_ball/ball",
+                     "/volumes/001_pose_ball/axes/cone", "/volumes/002_fixed_pose/axes/axis",
+                     "/targets/0"):
+            assert meshcat.HasPath(path), path
+    finally:
+        del meshcat
+        gc.collect()
