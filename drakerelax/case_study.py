@@ -14,7 +14,7 @@ PAPER_FIGURES = {"A": (123.0, 26.0), "B": (30.2, 17.5)}
 
 #: Columns of :func:`table_rows`.
 TABLE_HEADER = ["case", "motion law", "initial", "after", "reduction", "paper (rad/s³)",
-                "wall s", "evals", "feasible"]
+                "wall s", "evals", "feasible", "T_min s", "margin"]
 
 
 def case_scenario(case, motion_law_iterations=None):
@@ -43,7 +43,16 @@ def table_row(case, result):
     paper_text = f"{paper[0]:g} → {paper[1]:g} ({paper[0] / paper[1]:.2f}×)" if paper else ""
     return [case.upper(), law, f"{result.initial_cost:.2f}", f"{result.cost:.2f}",
             f"{result.reduction:.2f}×", paper_text, f"{result.wall_time_s:.1f}",
-            str(result.evaluations), "yes" if result.feasible else "NO"]
+            str(result.evaluations), "yes" if result.feasible else "NO",
+            *envelope_cells(result.envelope)]
+
+
+def envelope_cells(envelope):
+    """The table's speed-envelope cells: shortest traversal (s), margin @ time."""
+    if envelope is None:
+        return ["-", "-"]
+    return [f"{envelope.min_duration_s:.2f}",
+            f"{envelope.margin:.3f} @ {envelope.law.time_s:.2f} s"]
 
 
 def format_table(rows, iterations):

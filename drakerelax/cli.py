@@ -9,13 +9,10 @@ import sys
 from pathlib import Path
 
 from drakerelax.approach import robot_program
+from drakerelax.case_study import case_scenario, format_table, law_search_note, table_row
 from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.optimize import optimize
-from drakerelax.scenario import bundled_scenario, dump_spec, expand, load_scenario, load_spec
-
-#: The paper's figures (§4.2), rad/s³, on its own (unpublished) geometry.
-PAPER = {"A": (123.0, 26.0), "B": (30.2, 17.5)}
-
+from drakerelax.scenario import dump_spec, expand, load_scenario, load_spec
 
 def _progress_bar(total, label):
     """A tqdm bar on a terminal; nothing when stderr is not one."""
@@ -48,25 +45,6 @@ def _print_violations(result, stream):
         print(f"  ... {len(result.feasibility.violations) - 20} more", file=stream)
 
 
-def _row(case, scenario, result):
-    law = (result.initial_motion_law.describe() + " → optimised nodes"
-           if result.motion_law_history else result.motion_law.describe())
-    paper = PAPER.get(case)
-    paper_text = (f"{paper[0]:g} → {paper[1]:g} ({paper[0] / paper[1]:.2f}×)" if paper else "")
-    return [case, law, f"{result.initial_cost:.2f}", f"{result.cost:.2f}",
-            f"{result.reduction:.2f}×", paper_text, f"{result.wall_time_s:.1f}",
-            str(result.evaluations), "yes" if result.feasible else "NO",
-            *_envelope_cells(result.envelope)]
-
-
-def _envelope_cells(envelope):
-    """The table's speed-envelope cells: shortest traversal, margin @ time."""
-    if envelope is None:
-        return ["-", "-"]
-    return [f"{envelope.min_duration_s:.2f}",
-            f"{envelope.margin:.3f} @ {envelope.law.time_s:.2f} s"]
-
-
 def _envelope_line(result):
     """One line on the speed envelope of the final (and initial) path."""
     e, e0 = result.envelope, result.initial_envelope
@@ -79,27 +57,16 @@ def _envelope_line(result):
             f"{e.law.limit}{initial}")
 
 
-def _print_table(rows, iterations):
-    header = ["case", "motion law", "initial", f"after {iterations} it.", "reduction",
-              "paper (rad/s³)", "wall s", "evals", "feasible", "T_min s", "margin"]
-    widths = [max(len(str(r[k])) for r in rows + [header]) for k in range(len(header))]
-    line = "  ".join(h.ljust(w) for h, w in zip(header, widths))
-    print(line)
-    print("-" * len(line))
-    for row in rows:
-        print("  ".join(str(c).ljust(w) for c, w in zip(row, widths)))
-
-
 def cmd_demo(args):
     cases = ["A", "B"] if args.case is None else [args.case.upper()]
     if args.report and not args.out:
         args.out = "out"  # each report goes next to its case's files: out/case_x/
     rows, results = [], []
     for case in cases:
-        scenario = load_scenario(bundled_scenario(f"carm_case_{case.lower()}"))
+        scenario = case_scenario(case)
         result = _run(scenario, args.iterations, f"case {case}")
         results.append(result)
-        rows.append(_row(case, scenario, result))
+        rows.append(table_row(case, result))
         if args.out:
             out = Path(args.out) / f"case_{case.lower()}"
             result.save(out)
@@ -108,13 +75,10 @@ def cmd_demo(args):
                 report = write_report(result, out / "report.html", scenario)
                 print(f"case {case}: report written to {report.resolve()}")
         if result.motion_law_history:
-            print(f"case {case}: the trapezoidal law costs {result.motion_law_history[0]:.2f} "
-                  f"{result.units} on the initial path; optimising its nodes brings it to "
-                  f"{result.initial_cost:.2f} (paper: 123 → 30.2)")
-    iterations = results[0].iterations if results else 0
+            print(law_search_note(case, result))
     print(f"cost: max joint jerk (paper eq. 1), {results[0].units}, "
           f"T = {results[0].duration_s:g} s, {results[0].sample_rate_hz:g} Hz")
-    _print_table(rows, iterations)
+    print(format_table(rows, results[0].iterations))
     if args.out:
         print(f"files written to {Path(args.out).resolve()}")
     if not all(r.feasible for r in results):
