@@ -379,8 +379,7 @@ def _robot_plant(builder, scenario, prefixes):
     from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
     robot = scenario.robot
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    base_name = scenario.spec.robot.base_frame
-    X_WB = robot.plant.GetFrameByName(base_name).CalcPoseInWorld(robot.context)
+    base_name, X_WB = robot.base_frame_name, robot.X_WB
     instances = []
     for prefix in prefixes:
         parser = Parser(plant, prefix)
@@ -641,10 +640,27 @@ def cone_mesh(tip, axis, half_angle, length, segments=24):
 # --- the plots ------------------------------------------------------------------------------
 def plot_images(result, scenario):
     """The report's plots as ``(key, caption, base64 PNG)`` triples."""
+    return [(key, caption, _png(figure)) for key, caption, figure in _plots(result, scenario)]
+
+
+def figures(result, scenario=None):
+    """The report's plots as matplotlib figures, by key ("cost", "motion-law", "jerk",
+    "limits"), e.g. to show them in a notebook."""
+    return {key: figure for key, _, figure in _plots(result, _scenario_of(result, scenario))}
+
+
+def scene_iframe(result, scenario=None, height=600):
+    """The Meshcat scene as an ``<iframe srcdoc>`` HTML snippet (for a notebook cell)."""
+    scene = scene_html(result, _scenario_of(result, scenario))
+    return (f'<iframe style="width: 100%; height: {int(height)}px; border: 0" '
+            f'srcdoc="{html.escape(scene, quote=True)}"></iframe>')
+
+
+def _plots(result, scenario):
     samples = result.trajectory.sample(result.sample_rate_hz)
     initial = (result.initial_trajectory.sample(result.sample_rate_hz)
                if result.initial_trajectory is not None else None)
-    plots = [
+    return [
         ("cost", "Cost after each sweep of the rubber band (cf. the paper's Fig. 6)"
                  + ("; right: the motion-law search on the initial path (case B)"
                     if result.motion_law_history else ""), _cost_figure(result)),
@@ -657,7 +673,6 @@ def plot_images(result, scenario):
         ("limits", "Joint velocity and acceleration as a fraction of their limits",
          _limits_figure(result, scenario, samples, initial)),
     ]
-    return [(key, caption, _png(figure)) for key, caption, figure in plots]
 
 
 def _figure(width, height):
@@ -783,4 +798,58 @@ def _limits_figure(result, scenario, samples, initial):
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, ncol=min(6, samples.q.shape[1]), loc="upper right")
     axes[1].set_xlabel("t (s)")
+    return figure
+
+
+# --- feasibility plots (notebooks) ---------------------------------------------------------
+def phase_plane_figure(envelope, motion_laws):
+    """The phase plane of a path: toppra's maximal path velocity ṡ*(σ) and the path
+    velocity ṡ(σ) of each motion law in ``motion_laws`` (a dict label → law).
+
+    Parameters
+    ----------
+    envelope : drakerelax.envelope.SpeedEnvelope
+    """
+    figure = _figure(9, 4)
+    axes = figure.subplots()
+    sigma = envelope.gridpoints
+    axes.fill_between(sigma, envelope.sd_max, color="tab:green", alpha=0.15,
+                      label="admissible (below ṡ*)")
+    axes.plot(sigma, envelope.sd_max, color="tab:green",
+              label=f"ṡ*(σ), time-optimal: {envelope.min_duration_s:.2f} s")
+    for label, law in motion_laws.items():
+        t = law.time_at(sigma)
+        axes.plot(sigma, law.evaluate(t)[1], label=f"{label} (T = {law.duration:g} s)")
+    axes.set(xlabel="normalised arc length σ", ylabel="path velocity ṡ (1/s)",
+             title="phase plane of the path")
+    axes.set_ylim(0, 1.1 * max(float(np.max(envelope.sd_max)), 1e-9))
+    axes.grid(alpha=0.3)
+    axes.legend(loc="upper right", fontsize=8)
+    return figure
+
+
+def program_figure(samples, velocity_limits, acceleration_limits):
+    """Joint positions and |q̇|, |q̈| against the limits of a sampled robot program
+    (:class:`drakerelax.approach.ProgramSamples`), its segments shaded."""
+    figure = _figure(10, 7)
+    axes = figure.subplots(3, 1, sharex=True)
+    t = samples.t
+    names = np.asarray(samples.segment)
+    shades = {"approach": "tab:blue", "retract": "tab:orange"}
+    for ax in axes:
+        for name, colour in shades.items():
+            inside = names == name
+            if np.any(inside):
+                ax.axvspan(t[inside][0], t[inside][-1], color=colour, alpha=0.08)
+        ax.grid(alpha=0.3)
+    for j, joint in enumerate(samples.joint_names):
+        axes[0].plot(t, samples.q[:, j], label=joint)
+        axes[1].plot(t, np.abs(samples.qd[:, j]) / velocity_limits[j])
+        axes[2].plot(t, np.abs(samples.qdd[:, j]) / acceleration_limits[j])
+    for ax in axes[1:]:
+        ax.axhline(1.0, color="black", linewidth=0.8, linestyle="--")
+    axes[0].set(ylabel="q (rad)", title="approach (blue) · motion · retract (orange)")
+    axes[0].legend(fontsize=7, ncol=6, loc="upper right")
+    axes[1].set(ylabel="|q̇| / limit")
+    axes[2].set(ylabel="|q̈| / limit", xlabel="t (s)")
     return figure

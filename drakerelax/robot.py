@@ -73,7 +73,11 @@ class Robot:
 
     def __init__(self, model, tool_frame, base_frame="base_link", acceleration_limits=None,
                  X_WB=None):
-        self.model = str(model)
+        #: The model as loaded: a package:// URL or an absolute file path.
+        self.model = resolve_model(model)
+        #: Name of the frame welded to the world, and its pose there.
+        self.base_frame_name = base_frame
+        self.X_WB = X_WB if X_WB is not None else RigidTransform()
         self.plant = MultibodyPlant(time_step=0.0)
         parser = Parser(self.plant)
         parser.package_map().Add(PACKAGE_NAME, str(models_dir()))
@@ -81,14 +85,13 @@ class Robot:
             if self.model.startswith("package://"):
                 instances = parser.AddModels(url=self.model)
             else:
-                instances = parser.AddModels(file_name=resolve_model(self.model))
+                instances = parser.AddModels(file_name=self.model)
         except RuntimeError as error:
             first_line = str(error).strip().splitlines()[0] if str(error).strip() else ""
             raise ModelError(f"robot.model: cannot load {self.model}: {first_line}") from None
         self._instances = instances
         base = self._frame("robot.base_frame", base_frame)
-        self.plant.WeldFrames(self.plant.world_frame(), base,
-                              X_WB if X_WB is not None else RigidTransform())
+        self.plant.WeldFrames(self.plant.world_frame(), base, self.X_WB)
         self.tool_frame = self._frame("robot.tool_frame", tool_frame)
         self.plant.Finalize()
         self.context = self.plant.CreateDefaultContext()
