@@ -353,7 +353,7 @@ class PoseBall(ViaVolume):
         return ""
 
     def add_constraints(self, ik, frame_G, frame_W):
-        slack_m, slack_rad = _IK_SLACK * TOL_M, _IK_SLACK * TOL_RAD
+        slack_m = _IK_SLACK * TOL_M
         # The box around the ball: a distance bound from 0 would be a squared distance
         # ≥ 0, active with a zero gradient at the centre.
         half = np.full(3, self.radius + slack_m)

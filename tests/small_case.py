@@ -27,3 +27,27 @@ optimizer: {{iterations: 2, initial_step: 0.25}}
 
 def small_carm_yaml(model="package://drakerelax/robots/carm_robot.urdf", duration=4.0):
     return SMALL_CARM_YAML.format(model=model, duration=duration)
+
+
+def strict_ur5e_yaml(robot, count, duration):
+    """A strict path on the UR5e: ``count`` fixed poses taken by forward kinematics
+    along a straight joint-space line (so each is reachable), minimum-jerk law."""
+    import numpy as np
+    from pydrake.math import RollPitchYaw
+    q_a = np.array([0.2, -1.3, 1.5, -1.8, -1.5, 0.1])
+    q_b = np.array([0.8, -1.0, 1.1, -1.7, -1.4, 0.5])
+    entries = []
+    for s in np.linspace(0, 1, count):
+        X = robot.tool_pose((1 - s) * q_a + s * q_b)
+        rpy = np.degrees(RollPitchYaw(X.rotation()).vector())
+        entries.append("  - fixed_pose: {position: [%s], rpy_deg: [%s]}" % (
+            ", ".join(repr(float(v)) for v in X.translation()),
+            ", ".join(repr(float(v)) for v in rpy)))
+    return f"""
+name: strict
+robot: {{model: package://drakerelax/robots/ur5e.urdf, tool_frame: tool0,
+        q_seed: {[float(v) for v in q_a]}, acceleration_limits: [10, 10, 10, 10, 10, 10]}}
+path:
+{chr(10).join(entries)}
+motion_law: {{minimum_jerk: {{duration: {duration}}}}}
+"""

@@ -1,7 +1,6 @@
 """Every notebook runs headlessly, top to bottom, without a cell error (nbclient), in its
 fast mode (DRAKERELAX_NOTEBOOK_FAST=1), and is committed without outputs."""
 
-import os
 from pathlib import Path
 
 import nbformat

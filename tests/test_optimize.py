@@ -7,7 +7,7 @@ import pytest
 
 import drakerelax as dr
 from drakerelax.trajectory import build_trajectory
-from small_case import small_carm_yaml
+from small_case import small_carm_yaml, strict_ur5e_yaml
 
 
 @pytest.fixture(scope="module")
@@ -63,24 +63,7 @@ def test_reported_cost_is_the_cost_of_the_returned_trajectory(small, small_resul
 
 def test_path_with_fixed_poses_only_keeps_its_cost():
     robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0")
-    q_a = np.array([0.2, -1.3, 1.5, -1.8, -1.5, 0.1])
-    q_b = np.array([0.8, -1.0, 1.1, -1.7, -1.4, 0.5])
-    entries = []
-    for s in np.linspace(0, 1, 5):
-        X = robot.tool_pose((1 - s) * q_a + s * q_b)
-        from pydrake.math import RollPitchYaw
-        rpy = np.degrees(RollPitchYaw(X.rotation()).vector())
-        entries.append("  - fixed_pose: {position: [%s], rpy_deg: [%s]}" % (
-            ", ".join(repr(float(v)) for v in X.translation()),
-            ", ".join(repr(float(v)) for v in rpy)))
-    text = f"""
-name: strict
-robot: {{model: package://drakerelax/robots/ur5e.urdf, tool_frame: tool0,
-        q_seed: {[float(v) for v in q_a]}, acceleration_limits: [10, 10, 10, 10, 10, 10]}}
-path:
-{chr(10).join(entries)}
-motion_law: {{minimum_jerk: {{duration: 3.0}}}}
-"""
+    text = strict_ur5e_yaml(robot, count=5, duration=3.0)
     scenario = dr.scenario_from_yaml(text)
     result = dr.optimize(scenario, iterations=3)
     assert result.cost == result.initial_cost

@@ -10,7 +10,6 @@ import subprocess
 import tempfile
 import threading
 from html.parser import HTMLParser
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,7 +17,7 @@ import pytest
 import drakerelax as dr
 import drakerelax.report as report_module
 from drakerelax.errors import DrakeRelaxError
-from small_case import small_carm_yaml
+from small_case import small_carm_yaml, strict_ur5e_yaml
 
 
 @pytest.fixture(scope="module")
@@ -153,24 +152,7 @@ def test_report_needs_the_scenario(small_result, tmp_path):
 
 def test_strict_path_report_shows_zero_deviation(tmp_path):
     robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0")
-    q_a = np.array([0.2, -1.3, 1.5, -1.8, -1.5, 0.1])
-    q_b = np.array([0.8, -1.0, 1.1, -1.7, -1.4, 0.5])
-    from pydrake.math import RollPitchYaw
-    entries = []
-    for s in np.linspace(0, 1, 4):
-        X = robot.tool_pose((1 - s) * q_a + s * q_b)
-        rpy = np.degrees(RollPitchYaw(X.rotation()).vector())
-        entries.append("  - fixed_pose: {position: [%s], rpy_deg: [%s]}" % (
-            ", ".join(repr(float(v)) for v in X.translation()),
-            ", ".join(repr(float(v)) for v in rpy)))
-    text = f"""
-name: strict
-robot: {{model: package://drakerelax/robots/ur5e.urdf, tool_frame: tool0,
-        q_seed: {[float(v) for v in q_a]}, acceleration_limits: [10, 10, 10, 10, 10, 10]}}
-path:
-{chr(10).join(entries)}
-motion_law: {{minimum_jerk: {{duration: 2.0}}}}
-"""
+    text = strict_ur5e_yaml(robot, count=4, duration=2.0)
     scenario = dr.scenario_from_yaml(text)
     result = dr.optimize(scenario, iterations=1)
     page = dr.write_report(result, tmp_path / "report.html", scenario).read_text()
