@@ -652,8 +652,10 @@ def figures(result, scenario=None):
 def scene_iframe(result, scenario=None, height=600):
     """The Meshcat scene as an ``<iframe srcdoc>`` HTML snippet (for a notebook cell)."""
     scene = scene_html(result, _scenario_of(result, scenario))
-    return (f'<iframe style="width: 100%; height: {int(height)}px; border: 0" '
-            f'srcdoc="{html.escape(scene, quote=True)}"></iframe>')
+    # In a <div>: IPython warns about bare <iframe> HTML (it suggests its IFrame, which
+    # needs a URL; this scene has none, it is the document itself).
+    return (f'<div><iframe style="width: 100%; height: {int(height)}px; border: 0" '
+            f'srcdoc="{html.escape(scene, quote=True)}"></iframe></div>')
 
 
 def _plots(result, scenario):
