@@ -14,6 +14,7 @@ from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.optimize import optimize
 from drakerelax.scenario import dump_spec, expand, load_scenario, load_spec
 
+
 def _progress_bar(total, label):
     """A tqdm bar on a terminal; nothing when stderr is not one."""
     if not sys.stderr.isatty():
@@ -90,7 +91,7 @@ def cmd_demo(args):
 
 def cmd_optimize(args):
     scenario = load_scenario(args.scenario)
-    home = getattr(scenario, "home", None)
+    home = scenario.home
     if args.with_approach and home is None:
         raise ScenarioError("robot.home: needed for --with-approach (the rest configuration "
                             "the approach starts from and the retract returns to)")

@@ -56,9 +56,14 @@ def _runs(mask):
     return edges[0::2], edges[1::2]
 
 
+def _slack(limit):
+    """How far beyond a bound (scalar or per joint) a value may go before it counts."""
+    return _SLACK * np.maximum(1.0, np.abs(np.where(np.isfinite(limit), limit, 0.0)))
+
+
 def _collect(violations, kind, t, values, limit, joint, sign):
     excess = sign * (values - limit)
-    mask = excess > _SLACK * max(1.0, abs(limit))
+    mask = excess > _slack(limit)
     for start, stop in zip(*_runs(mask)):
         worst = start + int(np.argmax(excess[start:stop]))
         violations.append(Violation(kind, joint, float(t[worst]), float(values[worst]),
@@ -67,12 +72,9 @@ def _collect(violations, kind, t, values, limit, joint, sign):
 
 def _all_within(samples, robot):
     """Quick test over all joints at once; the run-by-run report only when it fails."""
-    def slack(limit):  # the same slack as _collect's, bound by bound
-        return _SLACK * np.maximum(1.0, np.abs(np.where(np.isfinite(limit), limit, 0.0)))
-
     def within(values, lower, upper):
-        return (np.all(values <= upper + slack(upper))
-                and np.all(values >= lower - slack(lower)))
+        return (np.all(values <= upper + _slack(upper))
+                and np.all(values >= lower - _slack(lower)))
     return (within(samples.q, robot.position_lower, robot.position_upper)
             and within(samples.qd, -robot.velocity_limits, robot.velocity_limits)
             and within(samples.qdd, -robot.acceleration_limits, robot.acceleration_limits))
