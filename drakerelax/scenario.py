@@ -27,7 +27,7 @@ from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.motion_laws import MinimumJerk, Nodes, Trapezoidal
 from drakerelax.s_curve import SCurve
 from drakerelax.robot import Robot, models_dir, resolve_model
-from drakerelax.volumes import FixedPose, PoseBall, TruncatedCone
+from drakerelax.volumes import VOLUME_TYPES
 
 
 # --- the schema -------------------------------------------------------------------------
@@ -293,16 +293,6 @@ def dump_spec(spec):
 
 
 # --- building the problem ---------------------------------------------------------------------
-_VOLUME_BUILDERS = {
-    "truncated_cone": lambda s: TruncatedCone(s.apex, s.nominal, s.distance_tolerance,
-                                              s.angle_tolerance_deg, s.x_hint,
-                                              s.roll_tolerance_deg),
-    "pose_ball": lambda s: PoseBall(s.position, s.rpy_deg, s.radius, s.axis_tolerance_deg,
-                                    s.roll_tolerance_deg),
-    "fixed_pose": lambda s: FixedPose(s.position, s.rpy_deg),
-}
-
-
 def _one_of(spec, where):
     chosen = [f.name for f in dataclasses.fields(spec) if getattr(spec, f.name) is not None]
     if len(chosen) != 1:
@@ -317,7 +307,8 @@ def build_volumes(spec):
     for i, entry in enumerate(expand(spec).path):
         kind, values = _one_of(entry, f"path[{i}]")
         try:
-            volumes.append(_VOLUME_BUILDERS[kind](values))
+            # Each *Spec's fields are its volume class's constructor arguments.
+            volumes.append(VOLUME_TYPES[kind](**dataclasses.asdict(values)))
         except DrakeRelaxError as error:
             raise ScenarioError(f"path[{i}].{error}") from None
     if len(volumes) < 2:
