@@ -1,43 +1,57 @@
 """drakerelax: robot trajectory optimisation for the relaxed end-effector path.
 
 Implements Alatartsev et al., *Robot Trajectory Optimization for the Relaxed
-End-effector Path* (ICINCO 2014) on Drake::
+End-effector Path* (ICINCO 2014) on Drake, then goes beyond it::
 
     import drakerelax as dr
     scenario = dr.load_scenario("scenario.yaml")
-    result = dr.optimize(scenario, iterations=10)
+    result = dr.optimize(scenario)
     result.save("out/")
 """
 
+import importlib
+import sys
+
+from drakerelax.check import (Envelope, Feasibility, Violation, check_limits, speed_envelope,
+                              trajectory_envelope)
 from drakerelax.costs import COSTS, max_joint_acceleration, max_joint_jerk, rms_joint_jerk
 from drakerelax.errors import (DrakeRelaxError, IKError, ModelError, MotionLawError,
-                               ScenarioError)
-from drakerelax.evaluate import Evaluation, Evaluator
-from drakerelax.feasibility import Feasibility, Violation, check_limits
+                               ScenarioError, StopReason)
+from drakerelax.evaluator import Evaluation, Evaluator
 from drakerelax.ik import solve_via_point
-from drakerelax.motion_laws import MinimumJerk, MotionLaw, Nodes, Trapezoidal
-from drakerelax.s_curve import SCurve
-from drakerelax.envelope import speed_envelope, trajectory_envelope
-from drakerelax.approach import JointMove, robot_program
-from drakerelax.optimize import optimize, optimize_motion_law
+from drakerelax.motion import MinimumJerk, MotionLaw, Nodes, SCurve, Trapezoidal
 from drakerelax.report import write_report
 from drakerelax.results import Result, ViaPoint
 from drakerelax.robot import Robot
 from drakerelax.scenario import (Scenario, ScenarioSpec, bundled_scenario, expand,
                                  load_scenario, scenario_from_yaml)
-from drakerelax.trajectory import JointTrajectory, Resolution, Samples, build_trajectory
+from drakerelax.search import METHODS, optimize, optimize_motion_law
+from drakerelax.trajectory import (JointMove, JointTrajectory, Program, Resolution, Samples,
+                                   build_trajectory, robot_program)
 from drakerelax.volumes import FixedPose, PoseBall, TruncatedCone, ViaVolume
 
 __version__ = "0.1.0"
 
+#: Module paths of earlier releases, kept importable (``import drakerelax.envelope``).
+_MOVED = {
+    "drakerelax.approach": "drakerelax.trajectory.program",
+    "drakerelax.envelope": "drakerelax.check.envelope",
+    "drakerelax.evaluate": "drakerelax.evaluator",
+    "drakerelax.feasibility": "drakerelax.check.limits",
+    "drakerelax.motion_laws": "drakerelax.motion.spline",
+    "drakerelax.s_curve": "drakerelax.motion.s_curve",
+}
+for _old, _new in _MOVED.items():
+    sys.modules.setdefault(_old, importlib.import_module(_new))
+
 __all__ = [
-    "COSTS", "DrakeRelaxError", "Evaluation", "Evaluator", "Feasibility", "FixedPose",
-    "IKError", "JointTrajectory", "MinimumJerk", "ModelError", "MotionLaw",
-    "MotionLawError", "Nodes", "PoseBall", "Resolution", "Result", "Robot", "Samples",
-    "Scenario", "ScenarioError", "ScenarioSpec", "Trapezoidal", "TruncatedCone",
-    "ViaPoint", "ViaVolume", "Violation", "build_trajectory", "bundled_scenario",
-    "check_limits", "expand", "load_scenario", "max_joint_acceleration", "max_joint_jerk",
-    "optimize", "optimize_motion_law", "rms_joint_jerk", "scenario_from_yaml",
-    "solve_via_point", "write_report",
-    "SCurve", "speed_envelope", "trajectory_envelope", "JointMove", "robot_program",
+    "COSTS", "DrakeRelaxError", "Envelope", "Evaluation", "Evaluator", "Feasibility",
+    "FixedPose", "IKError", "JointMove", "JointTrajectory", "METHODS", "MinimumJerk",
+    "ModelError", "MotionLaw", "MotionLawError", "Nodes", "PoseBall", "Program",
+    "Resolution", "Result", "Robot", "SCurve", "Samples", "Scenario", "ScenarioError",
+    "ScenarioSpec", "StopReason", "Trapezoidal", "TruncatedCone", "ViaPoint", "ViaVolume",
+    "Violation", "build_trajectory", "bundled_scenario", "check_limits", "expand",
+    "load_scenario", "max_joint_acceleration", "max_joint_jerk", "optimize",
+    "optimize_motion_law", "rms_joint_jerk", "robot_program", "scenario_from_yaml",
+    "solve_via_point", "speed_envelope", "trajectory_envelope", "write_report",
 ]

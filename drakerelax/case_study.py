@@ -5,7 +5,7 @@ Used by ``drakerelax demo`` and by the notebooks, so that both show the same fig
 
 import dataclasses
 
-from drakerelax.optimize import optimize
+from drakerelax.search import optimize
 from drakerelax.scenario import bundled_scenario, load_scenario
 
 #: The paper's figures (§4.2), rad/s³, on its own (unpublished) geometry:

@@ -8,10 +8,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from drakerelax.approach import robot_program
+from drakerelax.trajectory import robot_program
 from drakerelax.case_study import case_scenario, format_table, law_search_note, table_row
 from drakerelax.errors import DrakeRelaxError, ScenarioError
-from drakerelax.optimize import optimize
+from drakerelax.search import optimize
 from drakerelax.scenario import dump_spec, expand, load_scenario, load_spec
 
 
@@ -98,9 +98,9 @@ def cmd_optimize(args):
     result = _run(scenario, args.iterations, scenario.name, args.time_budget)
     if args.with_approach:
         robot = scenario.robot
-        result.program = robot_program(result.trajectory, home, robot.velocity_limits,
-                                       robot.acceleration_limits, robot.jerk_limits,
-                                       scenario.sample_rate_hz)
+        result = result.with_program(robot_program(
+            result.trajectory, home, robot.velocity_limits, robot.acceleration_limits,
+            robot.jerk_limits, scenario.sample_rate_hz))
     out = Path(args.out)
     result.save(out)
     if args.report:
@@ -109,7 +109,7 @@ def cmd_optimize(args):
     print(f"{scenario.name}: {result.cost_name} {result.initial_cost:.4g} → {result.cost:.4g} "
           f"{result.units} ({result.reduction:.2f}×) in {result.iterations} sweeps, "
           f"{result.evaluations} evaluations, {result.wall_time_s:.1f} s "
-          f"(stopped by {result.stopped_by})")
+          f"({result.method}; stopped: {result.stopped_by})")
     print(_envelope_line(result))
     if result.program is not None:
         print("program: " + ", ".join(f"{s.name} {s.duration_s:.3f} s"

@@ -4,6 +4,8 @@ Every message is one line that names the key, frame or via-point at fault and sa
 what is wrong, so the command line can print it as it is (exit code 2).
 """
 
+import enum
+
 
 class DrakeRelaxError(ValueError):
     """Base class: bad input the user can fix."""
@@ -36,3 +38,42 @@ class IKError(DrakeRelaxError):
         self.index = index
         self.reason = reason
         super().__init__(f"via-point {index}: unreachable: {reason}")
+
+
+class StopReason(str, enum.Enum):
+    """Why a search stopped.
+
+    The value is the code ``summary.json`` stores as ``stopped_by``; :attr:`message`
+    (and ``str()``) says it in words.
+    """
+
+    ITERATIONS = "iterations"
+    MIN_STEP = "min_step"
+    CONVERGED = "converged"
+    TRUST_REGION = "trust_region"
+    EVALUATIONS = "evaluations"
+    TIME_BUDGET = "time_budget"
+    CALLBACK = "callback"
+    INTERRUPTED = "interrupted"
+
+    @property
+    def message(self):
+        return _STOP_MESSAGES[self]
+
+    def __str__(self):
+        return self.message
+
+    def __format__(self, spec):
+        return format(self.message, spec)
+
+
+_STOP_MESSAGES = {
+    StopReason.ITERATIONS: "the iteration limit was reached",
+    StopReason.MIN_STEP: "every step fell below the minimum step",
+    StopReason.CONVERGED: "the relative gain fell below its floor",
+    StopReason.TRUST_REGION: "the trust region fell below its floor",
+    StopReason.EVALUATIONS: "the evaluation budget was used up",
+    StopReason.TIME_BUDGET: "the time budget ran out",
+    StopReason.CALLBACK: "the callback asked to stop",
+    StopReason.INTERRUPTED: "interrupted (Ctrl-C)",
+}

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import drakerelax as dr
-from drakerelax.evaluate import Evaluator
+from drakerelax.evaluator import Evaluator
 
 CARM_URL = "package://drakerelax/robots/carm_robot.urdf"
 UR5E_URL = "package://drakerelax/robots/ur5e.urdf"

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from drakerelax.approach import JointMove
+from drakerelax.trajectory import JointMove
 from drakerelax.cli import main
 from small_case import small_carm_yaml
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import drakerelax as dr
-from drakerelax.envelope import speed_envelope, trajectory_envelope
+from drakerelax.check import speed_envelope, trajectory_envelope
 from drakerelax.trajectory import Samples, build_trajectory, sample_times
 from small_case import small_carm_yaml
 

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import drakerelax as dr
+from drakerelax.robot import models_dir
 
-URDF = Path(__file__).parents[1] / "models" / "robots" / "carm_robot.urdf"
+URDF = models_dir() / "robots" / "carm_robot.urdf"
 RATE = 250.0
 
 

@@ -11,8 +11,9 @@ import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
+from drakerelax.robot import models_dir
 
-ROBOTS = Path(__file__).parents[1] / "models" / "robots"
+ROBOTS = models_dir() / "robots"
 CARM = ROBOTS / "carm_robot.urdf"
 UR5E = ROBOTS / "ur5e.urdf"
 
@@ -227,5 +228,5 @@ def test_parses_without_warnings(path, capfd):
 def test_package_xml():
     from pydrake.multibody.parsing import PackageMap
     pm = PackageMap()
-    pm.AddPackageXml(str(Path(__file__).parents[1] / "models" / "package.xml"))
+    pm.AddPackageXml(str(models_dir() / "package.xml"))
     assert pm.Contains("drakerelax")

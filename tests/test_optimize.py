@@ -108,7 +108,7 @@ def test_keyboard_interrupt_keeps_best(small):
 
 
 def test_motion_law_search_keeps_ends_and_lowers_cost(small):
-    from drakerelax.evaluate import Evaluator
+    from drakerelax.evaluator import Evaluator
     evaluator = Evaluator(small.robot, small.volumes, small.motion_law, small.cost,
                           small.sample_rate_hz, small.q_seed)
     base = evaluator.initial()

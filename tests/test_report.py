@@ -2,6 +2,7 @@
 real browser (headless Chromium) that draws the 3D scene and decodes every plot."""
 
 import os
+import gc
 import html
 import re
 import shutil
@@ -15,7 +16,6 @@ import numpy as np
 import pytest
 
 import drakerelax as dr
-import drakerelax.report as report_module
 from drakerelax.errors import DrakeRelaxError
 from small_case import small_carm_yaml, strict_ur5e_yaml
 
@@ -34,27 +34,30 @@ def _os_threads():
     return len(os.listdir("/proc/self/task"))
 
 
+def _listening_ports():
+    """TCP ports in LISTEN state on this machine, read from the kernel's tables."""
+    ports = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            lines = open(table).read().splitlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            fields = line.split()
+            if fields[3] == "0A":  # TCP_LISTEN
+                ports.add(int(fields[1].rsplit(":", 1)[1], 16))
+    return ports
+
+
 @pytest.fixture(scope="module")
 def generated(small_result, tmp_path_factory):
-    """The small case's report, written with the Meshcat port and the thread counts seen
-    before, during and after."""
-    ports = []
-    original = report_module._new_meshcat
-
-    def recording():
-        meshcat = original()
-        ports.append(meshcat.port())
-        return meshcat
-
+    """The small case's report, with the thread counts and listening ports seen before
+    and after it was written."""
     path = tmp_path_factory.mktemp("report") / "report.html"
-    before = (threading.active_count(), _os_threads())
-    report_module._new_meshcat = recording
-    try:
-        written = dr.write_report(small_result, path)
-    finally:
-        report_module._new_meshcat = original
-    after = (threading.active_count(), _os_threads())
-    return {"path": written, "text": written.read_text(encoding="utf-8"), "ports": ports,
+    before = (threading.active_count(), _os_threads(), _listening_ports())
+    written = dr.write_report(small_result, path)
+    after = (threading.active_count(), _os_threads(), _listening_ports())
+    return {"path": written, "text": written.read_text(encoding="utf-8"),
             "before": before, "after": after}
 
 
@@ -101,16 +104,42 @@ def test_report_references_no_external_url(generated):
     assert "//cdn." not in generated["text"]
 
 
+def _summary_cell(text, key):
+    match = re.search(rf'<td data-key="{re.escape(key)}">([^<]*)', text)
+    assert match, key
+    return match.group(1)
+
+
+def _third_difference_jerk(trajectory, rate_hz=250.0):
+    """Max |q⃛| by third differences of positions sampled from the trajectory."""
+    t = np.arange(int(trajectory.duration * rate_hz) + 1) / rate_hz
+    q = trajectory.positions(t)
+    return float(np.max(np.abs(np.diff(q, 3, axis=0)))) * rate_hz**3
+
+
 def test_report_shows_the_result(small, small_result, generated):
     text = generated["text"]
-    assert f"{small_result.initial_cost:.4g} {small_result.units}" in text
-    assert f"{small_result.cost:.4g} {small_result.units}" in text
-    assert f"{small_result.reduction:.2f}×" in text
-    assert ">evaluations<" in text and str(small_result.evaluations) in text
+    # The costs shown are the trajectories' own max jerk, re-derived here by third
+    # differences of sampled positions (2 % covers the difference quotient's smoothing).
+    before = float(_summary_cell(text, "cost before").split()[0])
+    after = float(_summary_cell(text, "cost after").split()[0])
+    assert before == pytest.approx(_third_difference_jerk(small_result.initial_trajectory),
+                                   rel=0.02)
+    assert after == pytest.approx(_third_difference_jerk(small_result.trajectory), rel=0.02)
+    assert float(_summary_cell(text, "reduction").split("×")[0]) == pytest.approx(
+        before / after, abs=0.006)
     assert "envelope margin" in text
-    rows = re.findall(r'<tr class="(inside|outside)" data-index="(\d+)"', text)
-    assert [int(i) for _, i in rows] == list(range(len(small.volumes)))
-    assert all(kind == "inside" for kind, _ in rows)
+    # Each via-point row: inside by forward kinematics of the result's configuration, and
+    # the deviation shown equals the FK distance from the volume's nominal position.
+    rows = re.findall(r'<tr class="(inside|outside)" data-index="(\d+)".*?'
+                      r'<td class="num deviation-mm">([^<]+)</td>', text)
+    assert [int(i) for _, i, _ in rows] == list(range(len(small.volumes)))
+    for (kind, index, shown_mm), point in zip(rows, small_result.via_points):
+        volume = small.volumes[int(index)]
+        X_WG = small.robot.tool_pose(point.q)
+        assert kind == ("inside" if volume.contains(X_WG) else "outside")
+        deviation = np.linalg.norm(X_WG.translation() - volume.nominal_pose.translation())
+        assert float(shown_mm) == pytest.approx(1e3 * deviation, abs=0.006)
     # four plots, each a PNG data URI with a PNG signature
     images = re.findall(r'<img alt="[^"]*" src="data:image/png;base64,([^"]+)"', text)
     assert len(images) == 4
@@ -119,10 +148,9 @@ def test_report_shows_the_result(small, small_result, generated):
 
 
 def test_report_leaves_no_server_or_thread_running(generated):
-    assert generated["after"] == generated["before"]
-    (port,) = generated["ports"]
-    with socket.socket() as probe:
-        assert probe.connect_ex(("localhost", port)) != 0, "Meshcat still listening"
+    threads, os_threads, ports = generated["before"]
+    assert generated["after"][:2] == (threads, os_threads)
+    assert generated["after"][2] <= ports, "a server is still listening"
 
 
 def test_a_taken_port_does_not_matter(small_result, tmp_path):
@@ -145,7 +173,7 @@ def test_a_taken_port_does_not_matter(small_result, tmp_path):
 
 def test_report_needs_the_scenario(small_result, tmp_path):
     import dataclasses
-    bare = dataclasses.replace(small_result, scenario_object=None)
+    bare = dataclasses.replace(small_result, scenario=None)
     with pytest.raises(DrakeRelaxError, match="scenario"):
         dr.write_report(bare, tmp_path / "report.html")
 
@@ -166,11 +194,10 @@ def test_strict_path_report_shows_zero_deviation(tmp_path):
     assert "fixed_pose" in page
 
 
-def test_shell_sector_mesh_is_the_volume(small):
+def test_cone_glyph_is_the_volume(small):
     volume = small.volumes[2]
-    vertices, faces = report_module.shell_sector_mesh(
-        volume.apex, volume.direction, volume.radius, volume.distance_tolerance,
-        volume.angle_tolerance)
+    (shell,) = [g for g in volume.glyphs(scale=0.1) if g.kind == "mesh"]
+    vertices, faces = shell.points, shell.faces
     r = np.linalg.norm(vertices - volume.apex, axis=1)
     assert np.all(r >= volume.radius - volume.distance_tolerance - 1e-12)
     assert np.all(r <= volume.radius + volume.distance_tolerance + 1e-12)
@@ -266,18 +293,31 @@ def test_cli_demo_report_defaults_to_out(tmp_path, monkeypatch, capsys):
     assert f"case A: report written to {report.resolve()}" in capsys.readouterr().out
 
 
-def test_every_volume_type_is_drawn():
-    import gc
-    volumes = [dr.TruncatedCone([1.7, 0, 1], [1.7, 0, 0.25], 0.02, 6),
-               dr.PoseBall([0.5, 0.1, 0.4], [180, 0, 0], 0.01, 10, 180),
-               dr.FixedPose([0.5, 0.2, 0.4], [180, 0, 0])]
-    meshcat = report_module._new_meshcat()
+def test_every_volume_type_is_drawn(tmp_path):
+    """A path of all three volume types: the scene names each volume's glyphs."""
+    robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0")
+    strict = dr.scenario_from_yaml(strict_ur5e_yaml(robot, count=3, duration=2.0))
+    first, middle, last = strict.volumes
+    X = middle.nominal_pose
+    ball = dr.PoseBall(X.translation(), np.degrees(X.rotation().ToRollPitchYaw().vector()),
+                       0.005, 5, 180)
+    R_last = last.nominal_pose.rotation().matrix()
+    cone = dr.TruncatedCone(last.position + 0.3 * R_last[:, 2], last.position, 0.005, 2,
+                            x_hint=R_last[:, 0])
+    scenario = dr.Scenario.from_parts(robot, strict.q_seed, [first, ball, cone],
+                                      strict.motion_law)
+    from drakerelax.report.scene import draw_volumes, new_meshcat
+    meshcat = new_meshcat()
     try:
-        report_module._draw_volumes(meshcat, volumes, scale=0.1)
-        for path in ("/volumes/000_truncated_cone", "/volumes/001_pose_ball/ball",
-                     "/volumes/001_pose_ball/axes/cone", "/volumes/002_fixed_pose/axes/axis",
+        roles = draw_volumes(meshcat, scenario.volumes, scale=0.1)
+        for path in ("/volumes/000_fixed_pose/axes/axis", "/volumes/001_pose_ball/ball",
+                     "/volumes/001_pose_ball/axes/cone", "/volumes/002_truncated_cone/shell",
                      "/targets/0"):
             assert meshcat.HasPath(path), path
+        assert roles == {"axis", "ball", "axis_cone", "volume", "target"}
     finally:
         del meshcat
         gc.collect()
+    # and every volume can be reached: the whole scene builds
+    from drakerelax.report import scene_html
+    assert "embedded-json" in scene_html(dr.optimize(scenario, iterations=0), scenario)

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import drakerelax as dr
+from drakerelax.robot import models_dir
 
-ROBOTS = Path(__file__).parents[1] / "models" / "robots"
+ROBOTS = models_dir() / "robots"
 
 
 def urdf_movable_joints(path):

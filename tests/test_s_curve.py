@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import drakerelax as dr
-from drakerelax.evaluate import Evaluator
-from drakerelax.s_curve import SCurve
+from drakerelax.evaluator import Evaluator
+from drakerelax.motion import SCurve
 from small_case import small_carm_yaml
 
 L, V, A, J = 2.6, 0.5, 0.3, 1.0   # m, m/s, m/s², m/s³

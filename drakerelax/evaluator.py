@@ -10,9 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drakerelax.feasibility import check_limits
+from drakerelax.check.limits import check_limits
 from drakerelax.ik import solve_via_point
-from drakerelax.trajectory import build_trajectory
+from drakerelax.trajectory.builder import build_trajectory
 
 
 @dataclass

@@ -19,20 +19,30 @@ the process fixes s(t), as with the other laws.
 """
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Trajectory
 
 from drakerelax.errors import MotionLawError
-from drakerelax.motion_laws import MotionLaw, _check_duration
+from drakerelax._validate import positive
+from drakerelax.motion.base import MotionLaw, check_duration
 
 _WHERE = "motion_law.s_curve"
 
 
 def _positive(value, key):
-    if not (np.isfinite(value) and value > 0):
-        raise MotionLawError(f"{_WHERE}.{key}: must be positive, got {value}")
-    return float(value)
+    return positive(value, f"{_WHERE}.{key}", MotionLawError)
+
+
+@dataclass
+class SCurveSpec:
+    """``motion_law.s_curve``: jerk-limited law (ruckig) with tool-point limits, stretched
+    to ``duration``."""
+    duration: float = 0.0
+    max_speed: float = 0.0          #: m/s along the tool path
+    max_acceleration: float = 0.0   #: m/s²
+    max_jerk: float = 0.0           #: m/s³
 
 
 def rest_to_rest_profile(distance, max_speed, max_acceleration, max_jerk, duration=None):
@@ -89,9 +99,10 @@ class SCurve(MotionLaw):
     """
 
     kind = "s_curve"
+    Spec = SCurveSpec
 
     def __init__(self, duration, max_speed, max_acceleration, max_jerk, path_length=None):
-        self.duration = _check_duration(duration, _WHERE)
+        self.duration = check_duration(duration, _WHERE)
         self.max_speed = _positive(max_speed, "max_speed")
         self.max_acceleration = _positive(max_acceleration, "max_acceleration")
         self.max_jerk = _positive(max_jerk, "max_jerk")

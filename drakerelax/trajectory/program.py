@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from drakerelax.errors import DrakeRelaxError
-from drakerelax.s_curve import rest_to_rest_profile, shortest_duration
-from drakerelax.trajectory import sample_times
+from drakerelax.motion.s_curve import rest_to_rest_profile, shortest_duration
+from drakerelax.trajectory.builder import sample_times
 
 
 class JointMove:

@@ -1,0 +1,117 @@
+"""Batched forward kinematics of a serial chain, read from a finalised Drake plant.
+
+The trajectory builder needs the tool pose on dense grids of thousands of
+configurations, where one ``CalcRelativeTransform`` per configuration costs more than
+the whole rest of an evaluation. So, for the common case of a serial chain of revolute,
+prismatic and fixed joints between world and tool, :func:`serial_chain` reads the very
+same chain -- joint frames, axes and fixed offsets -- from the plant and
+:func:`chain_poses` evaluates it as batched numpy products. The test suite checks it
+against the plant's own forward kinematics.
+"""
+
+import numpy as np
+
+
+def serial_chain(plant, tool_frame):
+    """The joints from the world to ``tool_frame`` as numpy data, or None when not serial.
+
+    Each element is ``(kind, R, p, axis, index)``: a fixed transform (R, p) followed
+    by a revolute ("R") or prismatic ("P") motion about/along ``axis`` driven by
+    ``q[index]``; kind "F" is a fixed transform only.
+    """
+    parent_joint = {}
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        parent_joint[int(joint.child_body().index())] = joint
+    world = int(plant.world_body().index())
+    body = tool_frame.body()
+    joints = []
+    while int(body.index()) != world:
+        joint = parent_joint.get(int(body.index()))
+        if joint is None:
+            return None
+        joints.append(joint)
+        body = joint.parent_body()
+    chain = []
+    for joint in reversed(joints):
+        X_PF = joint.frame_on_parent().GetFixedPoseInBodyFrame()
+        X_CM = joint.frame_on_child().GetFixedPoseInBodyFrame()
+        kind = joint.type_name()
+        if kind == "weld":
+            X = X_PF.multiply(joint.X_FM()).multiply(X_CM.inverse())
+            chain.append(("F", X.rotation().matrix(), X.translation(), None, -1))
+            continue
+        if kind == "revolute":
+            axis, letter = joint.revolute_axis(), "R"
+        elif kind == "prismatic":
+            axis, letter = joint.translation_axis(), "P"
+        else:
+            return None
+        chain.append((letter, X_PF.rotation().matrix(), X_PF.translation(),
+                      np.asarray(axis, float), joint.position_start()))
+        X_MC = X_CM.inverse()
+        chain.append(("F", X_MC.rotation().matrix(), X_MC.translation(), None, -1))
+    X_BG = tool_frame.GetFixedPoseInBodyFrame()
+    chain.append(("F", X_BG.rotation().matrix(), X_BG.translation(), None, -1))
+    return _merge_fixed(chain)
+
+
+def chain_poses(chain, Q):
+    """Poses (R (N, 3, 3), p (N, 3)) at the end of ``chain`` for configurations Q (N, nq)."""
+    # Work in (3, 3, N) and (3, N) layouts: every matrix entry is one contiguous
+    # array over the configurations, so each step is a few vector operations.
+    n = Q.shape[0]
+    R = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, n))
+    p = np.zeros((3, n))
+    for kind, R_fixed, p_fixed, axis, index in chain:
+        if np.any(p_fixed):
+            p = p + np.einsum("ijn,j->in", R, p_fixed)
+        if not np.array_equal(R_fixed, np.eye(3)):
+            R = np.einsum("ijn,jk->ikn", R, R_fixed)
+        if kind == "R":
+            R = _rotate_about(R, axis, Q[:, index])
+        elif kind == "P":
+            p = p + np.einsum("ijn,j->in", R, axis) * Q[:, index]
+    return np.moveaxis(R, 2, 0), p.T
+
+
+def _merge_fixed(chain):
+    """Fold consecutive fixed transforms into one, so each joint costs two products."""
+    merged = []
+    for kind, R, p, axis, index in chain:
+        if merged and merged[-1][0] == "F":
+            _, R0, p0, _, _ = merged[-1]
+            merged[-1] = ("F", R0 @ R, p0 + R0 @ p, None, -1)
+            if kind != "F":
+                merged[-1] = (kind, merged[-1][1], merged[-1][2], axis, index)
+        else:
+            merged.append((kind, R, p, axis, index))
+    return merged
+
+
+def _rotate_about(R, axis, angles):
+    """R · Rot(axis, angle) for N frames given as R of shape (3, 3, N).
+
+    Joint axes are nearly always a coordinate axis of the joint frame; then the product
+    only mixes two columns of R, which is several times faster than a batched matmul.
+    """
+    k = int(np.argmax(np.abs(axis)))
+    if abs(abs(axis[k]) - 1.0) < 1e-15:
+        angles = angles * np.sign(axis[k])
+        i, j = (k + 1) % 3, (k + 2) % 3
+        c, s = np.cos(angles), np.sin(angles)
+        out = np.empty((3, 3, R.shape[2]))
+        out[:, k] = R[:, k]
+        out[:, i] = c * R[:, i] + s * R[:, j]
+        out[:, j] = c * R[:, j] - s * R[:, i]
+        return out
+    return np.einsum("ijn,njk->ikn", R, _axis_angle_matrices(axis, angles))
+
+
+def _axis_angle_matrices(axis, angles):
+    """Rotation matrices about a unit ``axis`` for each angle (Rodrigues), shape (N, 3, 3)."""
+    x, y, z = axis / np.linalg.norm(axis)
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    s = np.sin(angles)[:, None, None]
+    c = np.cos(angles)[:, None, None]
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K)

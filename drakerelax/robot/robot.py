@@ -1,0 +1,155 @@
+"""The robot: a Drake ``RobotDiagram`` (plant + scene graph) with a welded base, a tool
+frame G and its limits.
+
+Drake parses the model (URDF or SDF, a file path or a ``package://`` URL into the bundled
+models) and owns the kinematics; :meth:`Robot.tool_poses` evaluates the same serial
+chain as batched numpy products (:mod:`drakerelax.robot.chain`).
+"""
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.planning import RobotDiagramBuilder
+
+from drakerelax.errors import ModelError
+from drakerelax.robot.chain import chain_poses, serial_chain
+from drakerelax.robot.resources import add_model, resolve_model
+
+
+class Robot:
+    """A robot model with its base welded to the world and a chosen tool frame.
+
+    Parameters
+    ----------
+    model : str or Path
+        URDF/SDF file path or ``package://drakerelax/robots/<name>.urdf``.
+    tool_frame : str
+        Name of the tool frame G; its +z axis is the approach axis.
+    base_frame : str
+        Frame welded to the world.
+    acceleration_limits : array-like, shape (nq,), optional
+        Joint acceleration limits (rad/s², m/s² for prismatic joints). When omitted,
+        those in the model are used; a model without any has none (inf).
+    X_WB : RigidTransform, optional
+        Pose of the base frame in the world (identity by default).
+    """
+
+    def __init__(self, model, tool_frame, base_frame="base_link", acceleration_limits=None,
+                 X_WB=None):
+        #: The model as loaded: a package:// URL or an absolute file path.
+        self.model = resolve_model(model)
+        #: Name of the frame welded to the world, and its pose there.
+        self.base_frame_name = base_frame
+        self.X_WB = X_WB if X_WB is not None else RigidTransform()
+        # One diagram: the plant with its scene graph, so that the model's collision
+        # geometry is registered and signed-distance queries work.
+        builder = RobotDiagramBuilder(time_step=0.0)
+        self.plant = builder.plant()
+        self._instances = add_model(self.plant, self.model)
+        base = self._frame("robot.base_frame", base_frame)
+        self.plant.WeldFrames(self.plant.world_frame(), base, self.X_WB)
+        self.tool_frame = self._frame("robot.tool_frame", tool_frame)
+        #: The RobotDiagram (plant + scene graph) and its root context.
+        self.diagram = builder.Build()
+        self.scene_graph = self.diagram.scene_graph()
+        self.diagram_context = self.diagram.CreateDefaultContext()
+        #: The plant's context inside :attr:`diagram_context`.
+        self.context = self.plant.GetMyMutableContextFromRoot(self.diagram_context)
+
+        self.num_positions = self.plant.num_positions()
+        if self.num_positions == 0:
+            raise ModelError(f"robot.model: {self.model} has no movable joints")
+        self.joint_names = self._position_names()
+        self.position_lower = np.asarray(self.plant.GetPositionLowerLimits(), float)
+        self.position_upper = np.asarray(self.plant.GetPositionUpperLimits(), float)
+        self.velocity_limits = np.minimum(np.abs(self.plant.GetVelocityLowerLimits()),
+                                          np.abs(self.plant.GetVelocityUpperLimits()))
+        if acceleration_limits is None:
+            self.acceleration_limits = np.minimum(
+                np.abs(self.plant.GetAccelerationLowerLimits()),
+                np.abs(self.plant.GetAccelerationUpperLimits()))
+        else:
+            self.acceleration_limits = self.check_joint_vector(
+                "robot.acceleration_limits", acceleration_limits, positive=True)
+        #: rad/s³ (m/s³), for jerk-limited joint moves; none (inf) unless the scenario gives them.
+        self.jerk_limits = np.full(self.num_positions, np.inf)
+        self._chain = serial_chain(self.plant, self.tool_frame)
+
+    # -- construction helpers -------------------------------------------------------
+    def _frame(self, key, name):
+        for instance in self._instances:
+            if self.plant.HasFrameNamed(name, instance):
+                return self.plant.GetFrameByName(name, instance)
+        if self.plant.HasFrameNamed(name):
+            return self.plant.GetFrameByName(name)
+        raise ModelError(f"{key}: unknown frame '{name}'; the model has: "
+                         f"{', '.join(self.frame_names())}")
+
+    def frame_names(self):
+        """Names of all frames of the model (without Drake's internal ``__model__`` frames)."""
+        from pydrake.multibody.tree import FrameIndex
+        names = []
+        for i in range(self.plant.num_frames()):
+            frame = self.plant.get_frame(FrameIndex(i))
+            if frame.model_instance() in self._instances and not frame.name().startswith("_"):
+                if frame.name() not in names:
+                    names.append(frame.name())
+        return names
+
+    def _position_names(self):
+        names = [""] * self.num_positions
+        for index in self.plant.GetJointIndices():
+            joint = self.plant.get_joint(index)
+            for k in range(joint.num_positions()):
+                suffix = f"_{k}" if joint.num_positions() > 1 else ""
+                names[joint.position_start() + k] = joint.name() + suffix
+        return names
+
+    def check_joint_vector(self, key, values, positive=False):
+        """Validate a per-joint vector given by the user; return it as a float array."""
+        try:
+            values = np.asarray(values, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ModelError(f"{key}: expected {self.num_positions} numbers") from None
+        if values.size != self.num_positions:
+            raise ModelError(f"{key}: expected {self.num_positions} values (one per joint: "
+                             f"{', '.join(self.joint_names)}), got {values.size}")
+        if not np.all(np.isfinite(values)):
+            raise ModelError(f"{key}: values must be finite")
+        if positive and np.any(values <= 0):
+            bad = int(np.flatnonzero(values <= 0)[0])
+            raise ModelError(f"{key}: value for joint {self.joint_names[bad]} must be "
+                             f"positive, got {values[bad]:g}")
+        return values
+
+    # -- kinematics -------------------------------------------------------------------
+    def tool_pose(self, q):
+        """Pose X_WG of the tool frame for one configuration, by the plant itself."""
+        self.plant.SetPositions(self.context, np.asarray(q, float))
+        return self.tool_frame.CalcPoseInWorld(self.context)
+
+    def tool_poses(self, Q):
+        """Tool poses for many configurations at once.
+
+        Parameters
+        ----------
+        Q : array-like, shape (N, nq)
+
+        Returns
+        -------
+        R_WG : ndarray, shape (N, 3, 3)
+        p_WG : ndarray, shape (N, 3)
+        """
+        Q = np.atleast_2d(np.asarray(Q, float))
+        if self._chain is None:  # not a serial chain: ask the plant, one at a time
+            poses = [self.tool_pose(q) for q in Q]
+            return (np.array([X.rotation().matrix() for X in poses]),
+                    np.array([X.translation() for X in poses]))
+        return chain_poses(self._chain, Q)
+
+    def tool_positions(self, Q):
+        """Tool-point positions p_WG, shape (N, 3), for configurations Q (N, nq)."""
+        return self.tool_poses(Q)[1]
+
+    def within_position_limits(self, q, tol=0.0):
+        q = np.asarray(q, float)
+        return bool(np.all(q >= self.position_lower - tol) and np.all(q <= self.position_upper + tol))

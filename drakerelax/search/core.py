@@ -1,0 +1,103 @@
+"""Bookkeeping every search method shares: the best evaluation so far, the stops, the
+acceptance rule, progress and the callback.
+
+A method is a function ``method(evaluator, start, settings, run) -> (best, history)``.
+It offers candidates to ``run`` (which keeps the best admissible one), calls
+``run.check_time()`` before each costly step and ``run.end_iteration()`` after each
+iteration (a sweep, an SLP step ...), and raises :class:`Stop` to end early. Whatever
+ends the run -- its own criterion, a :class:`Stop`, ``StopIteration`` from the
+callback, or Ctrl-C -- ``run.best`` and ``run.history`` hold the best path found.
+"""
+
+import time
+
+from drakerelax.errors import StopReason
+
+#: A move must lower the cost by more than this fraction to count (round-off guard).
+RELATIVE_GAIN = 1e-12
+
+
+class Stop(Exception):
+    """Raised inside a search to end it; carries the :class:`StopReason`."""
+
+    def __init__(self, reason):
+        super().__init__(reason.value)
+        self.reason = reason
+
+
+class Run:
+    """One search in progress.
+
+    Parameters
+    ----------
+    start : Evaluation
+        The starting path; never worse than what the run returns.
+    deadline : float, optional
+        ``time.perf_counter()`` value at which to stop.
+    require_feasible : bool
+        Reject candidates that break a joint limit (set when the start keeps them all:
+        the paper checks feasibility during the search, §3.2).
+    on_iteration : callable, optional
+        ``on_iteration(run)`` after each iteration: progress and the user's callback,
+        which may raise ``StopIteration``.
+    on_evaluation : callable, optional
+        Called for every candidate offered.
+
+    Attributes
+    ----------
+    best : Evaluation
+    history : list of float
+        Cost after each iteration, first the start's.
+    stopped_by : StopReason
+    """
+
+    def __init__(self, start, deadline=None, require_feasible=True, on_iteration=None,
+                 on_evaluation=None):
+        self.best = start
+        self.history = [start.cost]
+        self.deadline = deadline
+        self.require_feasible = require_feasible
+        self.on_iteration = on_iteration
+        self.on_evaluation = on_evaluation
+        self.stopped_by = StopReason.ITERATIONS
+
+    def check_time(self):
+        if self.deadline is not None and time.perf_counter() >= self.deadline:
+            raise Stop(StopReason.TIME_BUDGET)
+
+    def admissible(self, candidate):
+        return candidate.feasibility.ok or not self.require_feasible
+
+    def offer(self, candidate):
+        """Keep ``candidate`` if it is admissible and cheaper; return whether kept."""
+        if self.on_evaluation:
+            self.on_evaluation()
+        if not self.admissible(candidate):
+            return False
+        if candidate.cost < self.best.cost * (1.0 - RELATIVE_GAIN):
+            self.best = candidate
+            return True
+        return False
+
+    def end_iteration(self):
+        """Record the best cost of this iteration; progress and callback."""
+        self.history.append(self.best.cost)
+        if self.on_iteration:
+            try:
+                self.on_iteration(self)
+            except StopIteration:
+                raise Stop(StopReason.CALLBACK) from None
+
+    @property
+    def iterations(self):
+        return len(self.history) - 1
+
+    def execute(self, method, evaluator, settings):
+        """Run ``method`` and record why it stopped; the best so far on every stop."""
+        try:
+            method(evaluator, self.best, settings, self)
+        except Stop as stop:
+            self.stopped_by = stop.reason
+        except KeyboardInterrupt:
+            self.stopped_by = StopReason.INTERRUPTED
+        return self.best, self.history

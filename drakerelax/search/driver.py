@@ -1,0 +1,150 @@
+"""``optimize``: one entry point for every search method.
+
+It builds the evaluator of a scenario, evaluates the nominal path, runs the motion-law
+search first when the scenario asks for it (case B), runs the chosen method from
+:data:`METHODS` with the shared bookkeeping of :class:`~drakerelax.search.core.Run`,
+and returns a finished :class:`~drakerelax.results.Result` -- speed envelopes included,
+computed once on the final and the initial path.
+"""
+
+import dataclasses
+import time
+
+from drakerelax.check.envelope import trajectory_envelope
+from drakerelax.errors import DrakeRelaxError, StopReason
+from drakerelax.evaluator import Evaluator
+from drakerelax.results import Result, via_points_of
+from drakerelax.search.core import Run
+from drakerelax.search.motion_law import law_search
+from drakerelax.search.rubber_band import RubberBandSettings, rubber_band
+
+#: The search methods by name (``optimizer.method``, ``--method``): the function and
+#: the dataclass of its settings.
+METHODS = {
+    "rubber_band": (rubber_band, RubberBandSettings),
+}
+DEFAULT_METHOD = "rubber_band"
+
+
+def method_settings(method, optimizer, overrides):
+    """The settings of ``method``: the scenario's ``optimizer`` values, then the
+    non-None ``overrides``; an override the method does not know is an error."""
+    if method not in METHODS:
+        raise DrakeRelaxError(f"optimizer.method: unknown method '{method}' (known: "
+                              f"{', '.join(METHODS)})")
+    settings_type = METHODS[method][1]
+    names = [f.name for f in dataclasses.fields(settings_type)]
+    unknown = sorted(set(overrides) - set(names) - {"min_step"})
+    if unknown:
+        raise DrakeRelaxError(f"optimize: unknown setting '{unknown[0]}' for method "
+                              f"'{method}' (known: {', '.join(names)})")
+    values = {name: getattr(optimizer, name) for name in names if hasattr(optimizer, name)}
+    values.update({k: v for k, v in overrides.items() if v is not None and k in names})
+    return settings_type(**values)
+
+
+def optimize(scenario, method=None, *, iterations=None, time_budget_s=None, callback=None,
+             progress=None, **settings):
+    """Relax the path of a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    method : str, optional
+        A name from :data:`METHODS` (default: the scenario's ``optimizer.method``, else
+        :data:`DEFAULT_METHOD`).
+    iterations : int, optional
+        Iterations of the method (sweeps of the rubber band; default: the scenario's).
+    time_budget_s : float, optional
+        Wall-time budget for the whole run, motion-law search included.
+    callback : callable, optional
+        ``callback(result)`` after every iteration with the intermediate :class:`Result`;
+        it may raise ``StopIteration`` to stop (the best so far is returned).
+    progress : callable, optional
+        ``progress(iterations_done, cost)``, for progress bars.
+    **settings
+        Override the method's settings (e.g. ``initial_step``, ``min_step``,
+        ``repeat_moves`` for ``rubber_band``); None keeps the scenario's.
+
+    Returns
+    -------
+    Result
+        Never worse than the initial path, on any stop: the method's own criterion,
+        the time budget, the callback, or Ctrl-C.
+
+    Raises
+    ------
+    IKError
+        When a via-point of the *initial* path is unreachable.
+    DrakeRelaxError
+        For an unknown method or setting.
+    """
+    optimizer = scenario.optimizer
+    method = method or getattr(optimizer, "method", None) or DEFAULT_METHOD
+    config = method_settings(method, optimizer, dict(settings, iterations=iterations))
+    min_step = settings.get("min_step") or optimizer.min_step
+    budget = optimizer.time_budget_s if time_budget_s is None else time_budget_s
+    started = time.perf_counter()
+    deadline = started + budget if budget else None
+
+    evaluator = Evaluator(scenario.robot, scenario.volumes, scenario.motion_law,
+                          scenario.cost, scenario.sample_rate_hz, scenario.q_seed)
+    initial = evaluator.initial()
+    initial_law = evaluator.motion_law  # an s_curve law is bound to the nominal path now
+    law_history = None
+    law_interrupted = False
+    if optimizer.motion_law is not None:
+        m = optimizer.motion_law
+        law_run = law_search(evaluator, initial, m.nodes, m.iterations, m.initial_step,
+                             min_step, deadline)
+        law_history = law_run.history
+        law_interrupted = law_run.stopped_by is StopReason.INTERRUPTED
+        evaluator.motion_law = law_run.best.trajectory.motion_law
+        initial = law_run.best  # case B relaxes the path under the optimised law
+
+    def record(run, envelopes=False):
+        return _result(scenario, method, evaluator, initial, initial_law, run, started,
+                       law_history, envelopes)
+
+    def on_iteration(run):
+        if progress:
+            progress(run.iterations, run.best.cost)
+        if callback:
+            callback(record(run))
+
+    run = Run(initial, deadline, initial.feasibility.ok, on_iteration)
+    if law_interrupted:
+        run.stopped_by = StopReason.INTERRUPTED
+    else:
+        run.execute(METHODS[method][0], evaluator, config)
+    return record(run, envelopes=True)
+
+
+def _envelope(robot, trajectory):
+    """The speed envelope (toppra) of a trajectory; None when it cannot be computed."""
+    try:
+        return trajectory_envelope(trajectory, robot.velocity_limits, robot.acceleration_limits)
+    except DrakeRelaxError:
+        return None
+
+
+def _result(scenario, method, evaluator, initial, initial_law, run, started, law_history,
+            envelopes):
+    """The :class:`Result` of a run; with ``envelopes``, the speed envelopes of the final
+    and the initial path too (≈ 30 ms each, so only for the final result)."""
+    robot, volumes, best = scenario.robot, scenario.volumes, run.best
+    wall_time_s = time.perf_counter() - started
+    return Result(
+        scenario=scenario, method=method, cost_name=scenario.cost_name, units=scenario.units,
+        initial_cost=run.history[0], cost=best.cost, history=list(run.history),
+        iterations=run.iterations, evaluations=evaluator.evaluations,
+        wall_time_s=wall_time_s, trajectory=best.trajectory,
+        via_points=via_points_of(robot, volumes, best), feasibility=best.feasibility,
+        duration_s=best.trajectory.duration, sample_rate_hz=scenario.sample_rate_hz,
+        stopped_by=run.stopped_by, initial_trajectory=initial.trajectory,
+        initial_via_points=via_points_of(robot, volumes, initial),
+        initial_feasibility=initial.feasibility, motion_law=best.trajectory.motion_law,
+        initial_motion_law=initial_law, motion_law_history=law_history,
+        ik_solves=evaluator.ik_solves,
+        envelope=_envelope(robot, best.trajectory) if envelopes else None,
+        initial_envelope=_envelope(robot, initial.trajectory) if envelopes else None)
