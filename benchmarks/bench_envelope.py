@@ -46,16 +46,22 @@ def main():
         runs.append(run)
         envelopes.append(envelope)
         e, e0 = result.envelope, result.initial_envelope
-        print(f"run {k + 1}: optimize {run:.3f} s (envelopes included), envelopes "
-              f"{1e3 * envelope:.1f} ms; min_duration_s {e0.min_duration_s:.4f} → "
-              f"{e.min_duration_s:.4f} s, envelope_margin {e0.margin:.4f} → {e.margin:.4f} "
-              f"({e.law.limit} at t = {e.law.time_s:.3f} s)")
+        print(
+            f"run {k + 1}: optimize {run:.3f} s (envelopes included), envelopes "
+            f"{1e3 * envelope:.1f} ms; min_duration_s {e0.min_duration_s:.4f} → "
+            f"{e.min_duration_s:.4f} s, envelope_margin {e0.margin:.4f} → {e.margin:.4f} "
+            f"({e.law.limit} at t = {e.law.time_s:.3f} s)"
+        )
     run, envelope = statistics.median(runs), statistics.median(envelopes)
     overhead = 100.0 * envelope / (run - envelope)
-    print(f"median: optimize {run:.3f} s, envelopes (initial + final) {1e3 * envelope:.1f} ms "
-          f"[{1e3 * envelope / 2:.1f} ms per call]")
-    print(f"envelope overhead: {overhead:.2f} % of a case-A run of {args.iterations} "
-          f"iterations (target ≤ 10 %: {'met' if overhead <= 10 else 'NOT met'})")
+    print(
+        f"median: optimize {run:.3f} s, envelopes (initial + final) {1e3 * envelope:.1f} ms "
+        f"[{1e3 * envelope / 2:.1f} ms per call]"
+    )
+    print(
+        f"envelope overhead: {overhead:.2f} % of a case-A run of {args.iterations} "
+        f"iterations (target ≤ 10 %: {'met' if overhead <= 10 else 'NOT met'})"
+    )
 
 
 if __name__ == "__main__":

@@ -56,34 +56,48 @@ def perturbed(base, i, delta):
 
 
 def summary(label, times):
-    return (f"{label}: median {statistics.median(times):.3f} ms, "
-            f"p10 {percentile(times, 10):.3f}, p90 {percentile(times, 90):.3f} [ms] "
-            f"(n = {len(times)})")
+    return (
+        f"{label}: median {statistics.median(times):.3f} ms, "
+        f"p10 {percentile(times, 10):.3f}, p90 {percentile(times, 90):.3f} [ms] "
+        f"(n = {len(times)})"
+    )
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenario", default="carm_case_a",
-                        help="bundled scenario name (default: carm_case_a)")
-    parser.add_argument("--repeats", type=int, default=300,
-                        help="timed evaluations (default: 300)")
-    parser.add_argument("--warmup", type=int, default=42,
-                        help="untimed evaluations first (default: 42, two cycles)")
-    parser.add_argument("--delta", type=float, default=0.01,
-                        help="change of the via-point's parameter 1, rad (default: 0.01)")
-    parser.add_argument("--target-ms", type=float, default=TARGET_MS,
-                        help=f"target median per evaluation, ms (default: {TARGET_MS:g})")
-    parser.add_argument("--mode", choices=["blocked", "interleaved"], default="blocked",
-                        help="blocked (default): all calls of one stage, then the next, "
-                             "as the optimiser calls evaluate back to back; interleaved: "
-                             "each round times the evaluation and then every stage once "
-                             "(background load falls on all alike, but the extra calls "
-                             "evict caches and inflate every figure by 1.2-1.6x here)")
+    parser.add_argument(
+        "--scenario", default="carm_case_a", help="bundled scenario name (default: carm_case_a)"
+    )
+    parser.add_argument("--repeats", type=int, default=300, help="timed evaluations (default: 300)")
+    parser.add_argument(
+        "--warmup", type=int, default=42, help="untimed evaluations first (default: 42, two cycles)"
+    )
+    parser.add_argument(
+        "--delta",
+        type=float,
+        default=0.01,
+        help="change of the via-point's parameter 1, rad (default: 0.01)",
+    )
+    parser.add_argument(
+        "--target-ms",
+        type=float,
+        default=TARGET_MS,
+        help=f"target median per evaluation, ms (default: {TARGET_MS:g})",
+    )
+    parser.add_argument(
+        "--mode",
+        choices=["blocked", "interleaved"],
+        default="blocked",
+        help="blocked (default): all calls of one stage, then the next, "
+        "as the optimiser calls evaluate back to back; interleaved: "
+        "each round times the evaluation and then every stage once "
+        "(background load falls on all alike, but the extra calls "
+        "evict caches and inflate every figure by 1.2-1.6x here)",
+    )
     args = parser.parse_args(argv)
 
     sc = dr.load_scenario(dr.bundled_scenario(args.scenario))
-    ev = Evaluator(sc.robot, sc.volumes, sc.motion_law, sc.cost, sc.sample_rate_hz,
-                   sc.q_seed)
+    ev = Evaluator(sc.robot, sc.volumes, sc.motion_law, sc.cost, sc.sample_rate_hz, sc.q_seed)
     t0 = time.perf_counter()
     base = ev.initial()
     initial_ms = (time.perf_counter() - t0) * 1e3
@@ -94,13 +108,17 @@ def main(argv=None):
         """Via-point index and signed change for call k."""
         return k % n, (args.delta if k % 2 == 0 else -args.delta)
 
-    print(f"scenario {sc.name}: {n} via-volumes, {sc.motion_law.duration:g} s, "
-          f"{rate:g} Hz, cost {sc.cost_name}; initial evaluation (all {n} IK solves) "
-          f"{initial_ms:.1f} ms, cost {base.cost:.6g} {sc.units}")
-    print(f"python {sys.version.split()[0]}, numpy {np.__version__}; "
-          f"{args.repeats} timed calls after {args.warmup} warm-up calls, "
-          f"delta ±{args.delta:g} rad on parameter 1, via-point cycling 0..{n - 1}; "
-          f"stage order: {args.mode}")
+    print(
+        f"scenario {sc.name}: {n} via-volumes, {sc.motion_law.duration:g} s, "
+        f"{rate:g} Hz, cost {sc.cost_name}; initial evaluation (all {n} IK solves) "
+        f"{initial_ms:.1f} ms, cost {base.cost:.6g} {sc.units}"
+    )
+    print(
+        f"python {sys.version.split()[0]}, numpy {np.__version__}; "
+        f"{args.repeats} timed calls after {args.warmup} warm-up calls, "
+        f"delta ±{args.delta:g} rad on parameter 1, via-point cycling 0..{n - 1}; "
+        f"stage order: {args.mode}"
+    )
 
     # The timed evaluation includes building u (21 small array copies, a few µs), as
     # the optimiser does before each evaluation.
@@ -124,10 +142,14 @@ def main(argv=None):
     stages = [
         ("evaluation", evaluate),
         ("IK solve (solve_via_point, one via-point)", ik),
-        ("build_trajectory (base.q)",
-         lambda k: build_trajectory(sc.robot, base.q, sc.motion_law, rate)),
-        (f"trajectory.sample({rate:g}) [{len(samples.t)} samples]",
-         lambda k: trajectory.sample(rate)),
+        (
+            "build_trajectory (base.q)",
+            lambda k: build_trajectory(sc.robot, base.q, sc.motion_law, rate),
+        ),
+        (
+            f"trajectory.sample({rate:g}) [{len(samples.t)} samples]",
+            lambda k: trajectory.sample(rate),
+        ),
         (f"cost ({sc.cost_name})", lambda k: sc.cost(samples)),
         ("check_limits", lambda k: check_limits(samples, sc.robot)),
     ]
@@ -149,23 +171,28 @@ def main(argv=None):
     med = statistics.median(eval_times)
 
     print()
-    print(f"evaluation (one via-point changed): median {med:.2f} ms, "
-          f"p10 {percentile(eval_times, 10):.2f}, p90 {percentile(eval_times, 90):.2f} "
-          f"[ms]; {1e3 / med:.0f} evaluations/s "
-          f"(IK solves per call: {solves / calls:.2f}; failed calls: {failures})")
+    print(
+        f"evaluation (one via-point changed): median {med:.2f} ms, "
+        f"p10 {percentile(eval_times, 10):.2f}, p90 {percentile(eval_times, 90):.2f} "
+        f"[ms]; {1e3 / med:.0f} evaluations/s "
+        f"(IK solves per call: {solves / calls:.2f}; failed calls: {failures})"
+    )
     print(f"breakdown (each stage timed on its own, {args.mode}):")
     total = 0.0
     for label, stage_times in times.items():
         m = statistics.median(stage_times)
         total += m
-        print(f"  {summary(label, stage_times)}; {100 * m / med:.0f} % of the "
-              "evaluation median")
-    print(f"  sum of stage medians {total:.3f} ms; not attributed to a stage "
-          f"(evaluation median - sum) {med - total:.3f} ms")
+        print(f"  {summary(label, stage_times)}; {100 * m / med:.0f} % of the evaluation median")
+    print(
+        f"  sum of stage medians {total:.3f} ms; not attributed to a stage "
+        f"(evaluation median - sum) {med - total:.3f} ms"
+    )
     verdict = "MET" if med <= args.target_ms else "NOT MET"
     print()
-    print(f"target: median evaluation <= {args.target_ms:g} ms -> {verdict} "
-          f"(median {med:.2f} ms, {med / args.target_ms:.2f}x the target)")
+    print(
+        f"target: median evaluation <= {args.target_ms:g} ms -> {verdict} "
+        f"(median {med:.2f} ms, {med / args.target_ms:.2f}x the target)"
+    )
     return 0
 
 

@@ -29,27 +29,31 @@ def usage(trajectory, robot, sigma, sd, sdd):
     Q1, Q2 = trajectory.path(sigma, 1), trajectory.path(sigma, 2)
     qd = Q1 * sd[:, None]
     qdd = Q2 * sd[:, None] ** 2 + Q1 * sdd[:, None]
-    return (np.max(np.abs(qd) / robot.velocity_limits),
-            np.max(np.abs(qdd) / robot.acceleration_limits))
+    return (
+        np.max(np.abs(qd) / robot.velocity_limits),
+        np.max(np.abs(qdd) / robot.acceleration_limits),
+    )
 
 
 def package(trajectory, robot, n):
     started = time.perf_counter()
-    envelope = speed_envelope(trajectory.path, robot.velocity_limits,
-                              robot.acceleration_limits, gridpoints=n)
+    envelope = speed_envelope(
+        trajectory.path, robot.velocity_limits, robot.acceleration_limits, gridpoints=n
+    )
     seconds = time.perf_counter() - started
     t = np.arange(0.0, envelope.min_duration_s, 1.0 / RATE)
     return envelope.min_duration_s, seconds, usage(trajectory, robot, *envelope.time_optimal(t))
 
 
 def drake(trajectory, robot, n, discretization):
-    spline = trajectory._path   # the re-splined Q̃(σ); Hermite data reproduce it exactly
+    spline = trajectory._path  # the re-splined Q̃(σ); Hermite data reproduce it exactly
     started = time.perf_counter()
     path = PiecewisePolynomial.CubicHermite(spline.x, spline(spline.x).T, spline(spline.x, 1).T)
     toppra = Toppra(path, robot.plant, np.linspace(0.0, 1.0, n + 1))
     toppra.AddJointVelocityLimit(-robot.velocity_limits, robot.velocity_limits)
-    toppra.AddJointAccelerationLimit(-robot.acceleration_limits, robot.acceleration_limits,
-                                     discretization)
+    toppra.AddJointAccelerationLimit(
+        -robot.acceleration_limits, robot.acceleration_limits, discretization
+    )
     s_of_t = toppra.SolvePathParameterization()
     seconds = time.perf_counter() - started
     if s_of_t is None:
@@ -63,24 +67,40 @@ def drake(trajectory, robot, n, discretization):
 def main():
     scenario = dr.load_scenario(dr.bundled_scenario("carm_case_a"))
     robot = scenario.robot
-    evaluator = Evaluator(robot, scenario.volumes, scenario.motion_law, scenario.cost,
-                          scenario.sample_rate_hz, scenario.q_seed)
-    paths = {"initial": evaluator.initial().trajectory,
-             "1 iteration": dr.optimize(scenario, iterations=1).trajectory}
-    solvers = {"toppra package (seidel)": lambda tr, n: package(tr, robot, n),
-               "Drake Toppra, interpolation": lambda tr, n: drake(
-                   tr, robot, n, ToppraDiscretization.kInterpolation),
-               "Drake Toppra, collocation": lambda tr, n: drake(
-                   tr, robot, n, ToppraDiscretization.kCollocation)}
-    print(f"{'path':12s} {'solver':28s} {'N':>5s} {'T_min s':>8s} {'ms':>7s} "
-          f"{'max |qd|/lim':>12s} {'max |qdd|/lim':>13s}")
+    evaluator = Evaluator(
+        robot,
+        scenario.volumes,
+        scenario.motion_law,
+        scenario.cost,
+        scenario.sample_rate_hz,
+        scenario.q_seed,
+    )
+    paths = {
+        "initial": evaluator.initial().trajectory,
+        "1 iteration": dr.optimize(scenario, iterations=1).trajectory,
+    }
+    solvers = {
+        "toppra package (seidel)": lambda tr, n: package(tr, robot, n),
+        "Drake Toppra, interpolation": lambda tr, n: drake(
+            tr, robot, n, ToppraDiscretization.kInterpolation
+        ),
+        "Drake Toppra, collocation": lambda tr, n: drake(
+            tr, robot, n, ToppraDiscretization.kCollocation
+        ),
+    }
+    print(
+        f"{'path':12s} {'solver':28s} {'N':>5s} {'T_min s':>8s} {'ms':>7s} "
+        f"{'max |qd|/lim':>12s} {'max |qdd|/lim':>13s}"
+    )
     for name, trajectory in paths.items():
         for solver, solve in solvers.items():
             for n in GRIDS:
                 T, seconds, (uv, ua) = solve(trajectory, n)
                 T_text = f"{T:8.4f}" if T is not None else "  failed"
-                print(f"{name:12s} {solver:28s} {n:5d} {T_text} {1e3 * seconds:7.1f} "
-                      f"{uv:12.4f} {ua:13.4f}")
+                print(
+                    f"{name:12s} {solver:28s} {n:5d} {T_text} {1e3 * seconds:7.1f} "
+                    f"{uv:12.4f} {ua:13.4f}"
+                )
 
 
 if __name__ == "__main__":

@@ -12,22 +12,47 @@ End-effector Path* (ICINCO 2014) on Drake, then goes beyond it::
 import importlib
 import sys
 
-from drakerelax.check import (Envelope, Feasibility, Violation, check_limits, speed_envelope,
-                              trajectory_envelope)
+from drakerelax.check import (
+    Envelope,
+    Feasibility,
+    Violation,
+    check_limits,
+    speed_envelope,
+    trajectory_envelope,
+)
 from drakerelax.costs import COSTS, max_joint_acceleration, max_joint_jerk, rms_joint_jerk
-from drakerelax.errors import (DrakeRelaxError, IKError, ModelError, MotionLawError,
-                               ScenarioError, StopReason)
+from drakerelax.errors import (
+    DrakeRelaxError,
+    IKError,
+    ModelError,
+    MotionLawError,
+    ScenarioError,
+    StopReason,
+)
 from drakerelax.evaluator import Evaluation, Evaluator
 from drakerelax.ik import solve_via_point
 from drakerelax.motion import MinimumJerk, MotionLaw, Nodes, SCurve, Trapezoidal
 from drakerelax.report import write_report
 from drakerelax.results import Result, ViaPoint
 from drakerelax.robot import Robot
-from drakerelax.scenario import (Scenario, ScenarioSpec, bundled_scenario, expand,
-                                 load_scenario, scenario_from_yaml)
+from drakerelax.scenario import (
+    Scenario,
+    ScenarioSpec,
+    bundled_scenario,
+    expand,
+    load_scenario,
+    scenario_from_yaml,
+)
 from drakerelax.search import METHODS, optimize, optimize_motion_law
-from drakerelax.trajectory import (JointMove, JointTrajectory, Program, Resolution, Samples,
-                                   build_trajectory, robot_program)
+from drakerelax.trajectory import (
+    JointMove,
+    JointTrajectory,
+    Program,
+    Resolution,
+    Samples,
+    build_trajectory,
+    robot_program,
+)
 from drakerelax.volumes import FixedPose, PoseBall, TruncatedCone, ViaVolume
 
 __version__ = "0.1.0"
@@ -45,13 +70,52 @@ for _old, _new in _MOVED.items():
     sys.modules.setdefault(_old, importlib.import_module(_new))
 
 __all__ = [
-    "COSTS", "DrakeRelaxError", "Envelope", "Evaluation", "Evaluator", "Feasibility",
-    "FixedPose", "IKError", "JointMove", "JointTrajectory", "METHODS", "MinimumJerk",
-    "ModelError", "MotionLaw", "MotionLawError", "Nodes", "PoseBall", "Program",
-    "Resolution", "Result", "Robot", "SCurve", "Samples", "Scenario", "ScenarioError",
-    "ScenarioSpec", "StopReason", "Trapezoidal", "TruncatedCone", "ViaPoint", "ViaVolume",
-    "Violation", "build_trajectory", "bundled_scenario", "check_limits", "expand",
-    "load_scenario", "max_joint_acceleration", "max_joint_jerk", "optimize",
-    "optimize_motion_law", "rms_joint_jerk", "robot_program", "scenario_from_yaml",
-    "solve_via_point", "speed_envelope", "trajectory_envelope", "write_report",
+    "COSTS",
+    "DrakeRelaxError",
+    "Envelope",
+    "Evaluation",
+    "Evaluator",
+    "Feasibility",
+    "FixedPose",
+    "IKError",
+    "JointMove",
+    "JointTrajectory",
+    "METHODS",
+    "MinimumJerk",
+    "ModelError",
+    "MotionLaw",
+    "MotionLawError",
+    "Nodes",
+    "PoseBall",
+    "Program",
+    "Resolution",
+    "Result",
+    "Robot",
+    "SCurve",
+    "Samples",
+    "Scenario",
+    "ScenarioError",
+    "ScenarioSpec",
+    "StopReason",
+    "Trapezoidal",
+    "TruncatedCone",
+    "ViaPoint",
+    "ViaVolume",
+    "Violation",
+    "build_trajectory",
+    "bundled_scenario",
+    "check_limits",
+    "expand",
+    "load_scenario",
+    "max_joint_acceleration",
+    "max_joint_jerk",
+    "optimize",
+    "optimize_motion_law",
+    "rms_joint_jerk",
+    "robot_program",
+    "scenario_from_yaml",
+    "solve_via_point",
+    "speed_envelope",
+    "trajectory_envelope",
+    "write_report",
 ]

@@ -5,16 +5,27 @@ Used by ``drakerelax demo`` and by the notebooks, so that both show the same fig
 
 import dataclasses
 
-from drakerelax.search import optimize
 from drakerelax.scenario import bundled_scenario, load_scenario
+from drakerelax.search import optimize
 
 #: The paper's figures (§4.2), rad/s³, on its own (unpublished) geometry:
 #: initial cost and cost after 10 iterations.
 PAPER_FIGURES = {"A": (123.0, 26.0), "B": (30.2, 17.5)}
 
 #: Columns of :func:`table_rows`.
-TABLE_HEADER = ["case", "motion law", "initial", "after", "reduction", "paper (rad/s³)",
-                "wall s", "evals", "feasible", "T_min s", "margin"]
+TABLE_HEADER = [
+    "case",
+    "motion law",
+    "initial",
+    "after",
+    "reduction",
+    "paper (rad/s³)",
+    "wall s",
+    "evals",
+    "feasible",
+    "T_min s",
+    "margin",
+]
 
 
 def case_scenario(case, motion_law_iterations=None):
@@ -24,7 +35,8 @@ def case_scenario(case, motion_law_iterations=None):
     if search is not None and motion_law_iterations is not None:
         scenario.optimizer = dataclasses.replace(
             scenario.optimizer,
-            motion_law=dataclasses.replace(search, iterations=motion_law_iterations))
+            motion_law=dataclasses.replace(search, iterations=motion_law_iterations),
+        )
     return scenario
 
 
@@ -41,18 +53,28 @@ def table_row(case, result):
         law += " → optimised nodes"
     paper = PAPER_FIGURES.get(case.upper())
     paper_text = f"{paper[0]:g} → {paper[1]:g} ({paper[0] / paper[1]:.2f}×)" if paper else ""
-    return [case.upper(), law, f"{result.initial_cost:.2f}", f"{result.cost:.2f}",
-            f"{result.reduction:.2f}×", paper_text, f"{result.wall_time_s:.1f}",
-            str(result.evaluations), "yes" if result.feasible else "NO",
-            *envelope_cells(result.envelope)]
+    return [
+        case.upper(),
+        law,
+        f"{result.initial_cost:.2f}",
+        f"{result.cost:.2f}",
+        f"{result.reduction:.2f}×",
+        paper_text,
+        f"{result.wall_time_s:.1f}",
+        str(result.evaluations),
+        "yes" if result.feasible else "NO",
+        *envelope_cells(result.envelope),
+    ]
 
 
 def envelope_cells(envelope):
     """The table's speed-envelope cells: shortest traversal (s), margin @ time."""
     if envelope is None:
         return ["-", "-"]
-    return [f"{envelope.min_duration_s:.2f}",
-            f"{envelope.margin:.3f} @ {envelope.law.time_s:.2f} s"]
+    return [
+        f"{envelope.min_duration_s:.2f}",
+        f"{envelope.margin:.3f} @ {envelope.law.time_s:.2f} s",
+    ]
 
 
 def format_table(rows, iterations):
@@ -69,7 +91,9 @@ def law_search_note(case, result):
     """For case B, what the motion-law search did before the path was relaxed."""
     if not result.motion_law_history:
         return ""
-    return (f"case {case.upper()}: the {result.initial_motion_law.describe()} law costs "
-            f"{result.motion_law_history[0]:.2f} {result.units} on the initial path; "
-            f"optimising its nodes brings it to {result.initial_cost:.2f} "
-            f"(paper: 123 → 30.2)")
+    return (
+        f"case {case.upper()}: the {result.initial_motion_law.describe()} law costs "
+        f"{result.motion_law_history[0]:.2f} {result.units} on the initial path; "
+        f"optimising its nodes brings it to {result.initial_cost:.2f} "
+        f"(paper: 123 → 30.2)"
+    )

@@ -8,11 +8,11 @@ import argparse
 import sys
 from pathlib import Path
 
-from drakerelax.trajectory import robot_program
 from drakerelax.case_study import case_scenario, format_table, law_search_note, table_row
 from drakerelax.errors import DrakeRelaxError, ScenarioError
-from drakerelax.search import optimize
 from drakerelax.scenario import dump_spec, expand, load_scenario, load_spec
+from drakerelax.search import optimize
+from drakerelax.trajectory import robot_program
 
 
 def _progress_bar(total, label):
@@ -20,12 +20,14 @@ def _progress_bar(total, label):
     if not sys.stderr.isatty():
         return None, lambda: None
     from tqdm import tqdm
+
     bar = tqdm(total=total, desc=label, unit="sweep", leave=False)
 
     def update(done, cost):
         bar.n = done
         bar.set_postfix(cost=f"{cost:.4g}")
         bar.refresh()
+
     return update, bar.close
 
 
@@ -33,8 +35,9 @@ def _run(scenario, iterations, label, time_budget_s=None):
     total = scenario.optimizer.iterations if iterations is None else iterations
     update, close = _progress_bar(total, label)
     try:
-        return optimize(scenario, iterations=iterations, time_budget_s=time_budget_s,
-                        progress=update)
+        return optimize(
+            scenario, iterations=iterations, time_budget_s=time_budget_s, progress=update
+        )
     finally:
         close()
 
@@ -51,11 +54,16 @@ def _envelope_line(result):
     e, e0 = result.envelope, result.initial_envelope
     if e is None:
         return "speed envelope: not available (no finite joint limits, or toppra failed)"
-    initial = (f"; initial path: {e0.min_duration_s:.3f} s, margin {e0.margin:.3f}"
-               if e0 is not None else "")
-    return (f"speed envelope (toppra): shortest traversal {e.min_duration_s:.3f} s "
-            f"(T = {result.duration_s:g} s); margin {e.margin:.3f} at t = {e.law.time_s:.2f} s, "
-            f"{e.law.limit}{initial}")
+    initial = (
+        f"; initial path: {e0.min_duration_s:.3f} s, margin {e0.margin:.3f}"
+        if e0 is not None
+        else ""
+    )
+    return (
+        f"speed envelope (toppra): shortest traversal {e.min_duration_s:.3f} s "
+        f"(T = {result.duration_s:g} s); margin {e.margin:.3f} at t = {e.law.time_s:.2f} s, "
+        f"{e.law.limit}{initial}"
+    )
 
 
 def cmd_demo(args):
@@ -73,12 +81,15 @@ def cmd_demo(args):
             result.save(out)
             if args.report:
                 from drakerelax.report import write_report
+
                 report = write_report(result, out / "report.html", scenario)
                 print(f"case {case}: report written to {report.resolve()}")
         if result.motion_law_history:
             print(law_search_note(case, result))
-    print(f"cost: max joint jerk (paper eq. 1), {results[0].units}, "
-          f"T = {results[0].duration_s:g} s, {results[0].sample_rate_hz:g} Hz")
+    print(
+        f"cost: max joint jerk (paper eq. 1), {results[0].units}, "
+        f"T = {results[0].duration_s:g} s, {results[0].sample_rate_hz:g} Hz"
+    )
     print(format_table(rows, results[0].iterations))
     if args.out:
         print(f"files written to {Path(args.out).resolve()}")
@@ -93,28 +104,42 @@ def cmd_optimize(args):
     scenario = load_scenario(args.scenario)
     home = scenario.home
     if args.with_approach and home is None:
-        raise ScenarioError("robot.home: needed for --with-approach (the rest configuration "
-                            "the approach starts from and the retract returns to)")
+        raise ScenarioError(
+            "robot.home: needed for --with-approach (the rest configuration "
+            "the approach starts from and the retract returns to)"
+        )
     result = _run(scenario, args.iterations, scenario.name, args.time_budget)
     if args.with_approach:
         robot = scenario.robot
-        result = result.with_program(robot_program(
-            result.trajectory, home, robot.velocity_limits, robot.acceleration_limits,
-            robot.jerk_limits, scenario.sample_rate_hz))
+        result = result.with_program(
+            robot_program(
+                result.trajectory,
+                home,
+                robot.velocity_limits,
+                robot.acceleration_limits,
+                robot.jerk_limits,
+                scenario.sample_rate_hz,
+            )
+        )
     out = Path(args.out)
     result.save(out)
     if args.report:
         from drakerelax.report import write_report
+
         print(f"report written to {write_report(result, out / 'report.html', scenario).resolve()}")
-    print(f"{scenario.name}: {result.cost_name} {result.initial_cost:.4g} → {result.cost:.4g} "
-          f"{result.units} ({result.reduction:.2f}×) in {result.iterations} sweeps, "
-          f"{result.evaluations} evaluations, {result.wall_time_s:.1f} s "
-          f"({result.method}; stopped: {result.stopped_by})")
+    print(
+        f"{scenario.name}: {result.cost_name} {result.initial_cost:.4g} → {result.cost:.4g} "
+        f"{result.units} ({result.reduction:.2f}×) in {result.iterations} sweeps, "
+        f"{result.evaluations} evaluations, {result.wall_time_s:.1f} s "
+        f"({result.method}; stopped: {result.stopped_by})"
+    )
     print(_envelope_line(result))
     if result.program is not None:
-        print("program: " + ", ".join(f"{s.name} {s.duration_s:.3f} s"
-                                      for s in result.program.segments)
-              + " (trajectory.csv: column 'segment')")
+        print(
+            "program: "
+            + ", ".join(f"{s.name} {s.duration_s:.3f} s" for s in result.program.segments)
+            + " (trajectory.csv: column 'segment')"
+        )
     print(f"files written to {out.resolve()}")
     if not result.feasible:
         print("no feasible trajectory:", file=sys.stderr)
@@ -132,25 +157,35 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="drakerelax",
         description="Trajectory optimisation for the relaxed end-effector path "
-                    "(Alatartsev et al., ICINCO 2014) on Drake.")
+        "(Alatartsev et al., ICINCO 2014) on Drake.",
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="run the paper's C-arm case study and print the table")
     demo.add_argument("--case", choices=["A", "B", "a", "b"], help="one case (default: both)")
     demo.add_argument("--iterations", type=int, default=None, help="sweeps (default 10)")
     demo.add_argument("--out", default=None, help="write each case's files into DIR/case_x")
-    demo.add_argument("--report", action="store_true",
-                      help="also write report.html into each case's folder (default DIR: ./out)")
+    demo.add_argument(
+        "--report",
+        action="store_true",
+        help="also write report.html into each case's folder (default DIR: ./out)",
+    )
     demo.set_defaults(func=cmd_demo)
     opt = sub.add_parser("optimize", help="optimise a scenario file and write its results")
     opt.add_argument("scenario", help="scenario YAML file")
     opt.add_argument("--iterations", type=int, default=None, help="sweeps (default: the file's)")
     opt.add_argument("--time-budget", type=float, default=None, help="wall-time budget, s")
     opt.add_argument("--out", default="out", help="output folder (default: ./out)")
-    opt.add_argument("--report", action="store_true",
-                     help="also write report.html (3D scene, plots, summary) into the folder")
-    opt.add_argument("--with-approach", action="store_true",
-                     help="export approach from robot.home + motion + retract to home "
-                          "(jerk-limited joint moves) in trajectory.csv, with a 'segment' column")
+    opt.add_argument(
+        "--report",
+        action="store_true",
+        help="also write report.html (3D scene, plots, summary) into the folder",
+    )
+    opt.add_argument(
+        "--with-approach",
+        action="store_true",
+        help="export approach from robot.home + motion + retract to home "
+        "(jerk-limited joint moves) in trajectory.csv, with a 'segment' column",
+    )
     opt.set_defaults(func=cmd_optimize)
     show = sub.add_parser("show", help="print a scenario with every shorthand expanded")
     show.add_argument("scenario", help="scenario YAML file")

@@ -57,8 +57,7 @@ class Evaluator:
         Resolutions of the trajectory builder.
     """
 
-    def __init__(self, robot, volumes, motion_law, cost, sample_rate_hz, q_seed,
-                 resolution=None):
+    def __init__(self, robot, volumes, motion_law, cost, sample_rate_hz, q_seed, resolution=None):
         self.robot = robot
         self.volumes = volumes
         self.motion_law = motion_law
@@ -97,8 +96,9 @@ class Evaluator:
         """
         u = [np.asarray(u_i, float) for u_i in u]
         q = self.solve_ik(u, base)
-        trajectory = build_trajectory(self.robot, q, self.motion_law, self.sample_rate_hz,
-                                      self.resolution)
+        trajectory = build_trajectory(
+            self.robot, q, self.motion_law, self.sample_rate_hz, self.resolution
+        )
         if getattr(self.motion_law, "needs_path_length", False):
             # s_curve: bound once, to the first (nominal) path's length; see s_curve.py.
             self.motion_law = self.motion_law.for_path_length(trajectory.path_length)
@@ -112,8 +112,9 @@ class Evaluator:
     def _score(self, u, q, trajectory):
         samples = trajectory.sample(self.sample_rate_hz)
         self.evaluations += 1
-        return Evaluation(u, q, trajectory, samples, self.cost(samples),
-                          check_limits(samples, self.robot))
+        return Evaluation(
+            u, q, trajectory, samples, self.cost(samples), check_limits(samples, self.robot)
+        )
 
     def initial(self):
         """The nominal path: every volume at u = 0, IK chained from ``q_seed``."""

@@ -45,8 +45,9 @@ def _approach(robot, X_WT, q_initial, index):
     q = q_initial
     for k in range(1, count + 1):
         R_k = RotationMatrix(start.slerp(k / count, end))
-        result, q, _ = _solve(robot, None, RigidTransform(R_k, X_WT.translation()), q,
-                              index, pin=False)
+        result, q, _ = _solve(
+            robot, None, RigidTransform(R_k, X_WT.translation()), q, index, pin=False
+        )
         if not result.is_success():
             return None
     return q
@@ -64,18 +65,28 @@ def _solve(robot, volume, X_WT, q_initial, index, pin):
     if volume is not None:
         volume.add_constraints(ik, frame_G, frame_W)
     tol, lever = PIN_TOL_M, _LEVER_M
-    ik.AddPositionConstraint(frame_G, np.zeros(3), frame_W, X_WT,
-                             np.full(3, -tol), np.full(3, tol))
+    ik.AddPositionConstraint(frame_G, np.zeros(3), frame_W, X_WT, np.full(3, -tol), np.full(3, tol))
     if pin:
-        ik.AddPositionConstraint(frame_G, np.array([0.0, 0.0, lever]), frame_W, X_WT,
-                                 np.array([-tol, -tol, 0.0]),
-                                 np.array([tol, tol, 2 * lever]))
-        ik.AddPositionConstraint(frame_G, np.array([lever, 0.0, 0.0]), frame_W, X_WT,
-                                 np.array([0.0, -tol, -lever]),
-                                 np.array([2 * lever, tol, lever]))
+        ik.AddPositionConstraint(
+            frame_G,
+            np.array([0.0, 0.0, lever]),
+            frame_W,
+            X_WT,
+            np.array([-tol, -tol, 0.0]),
+            np.array([tol, tol, 2 * lever]),
+        )
+        ik.AddPositionConstraint(
+            frame_G,
+            np.array([lever, 0.0, 0.0]),
+            frame_W,
+            X_WT,
+            np.array([0.0, -tol, -lever]),
+            np.array([2 * lever, tol, lever]),
+        )
     else:
-        ik.AddOrientationConstraint(frame_W, X_WT.rotation(), frame_G, RotationMatrix(),
-                                    _ROUGH_ANGLE_RAD)
+        ik.AddOrientationConstraint(
+            frame_W, X_WT.rotation(), frame_G, RotationMatrix(), _ROUGH_ANGLE_RAD
+        )
     prog = ik.get_mutable_prog()
     try:
         result = _SOLVER.Solve(prog, q_initial, None)
@@ -116,8 +127,7 @@ def solve_via_point(robot, volume, u, q_initial, index):
     IKError
         When no configuration within the joint limits puts the tool there.
     """
-    q_initial = np.clip(np.asarray(q_initial, float), robot.position_lower,
-                        robot.position_upper)
+    q_initial = np.clip(np.asarray(q_initial, float), robot.position_lower, robot.position_upper)
     X_WT = volume.pose(u)
     result, q, prog = _solve(robot, volume, X_WT, q_initial, index, pin=True)
     if not result.is_success():
@@ -127,8 +137,11 @@ def solve_via_point(robot, volume, u, q_initial, index):
     if not result.is_success():
         names = result.GetInfeasibleConstraintNames(prog)
         detail = f" (violated: {', '.join(names[:3])})" if names else ""
-        raise IKError(index, f"{result.get_solution_result().name} from the warm start"
-                             f"{detail}; pose at {np.round(X_WT.translation(), 4).tolist()}")
+        raise IKError(
+            index,
+            f"{result.get_solution_result().name} from the warm start"
+            f"{detail}; pose at {np.round(X_WT.translation(), 4).tolist()}",
+        )
     if not robot.within_position_limits(q, tol=1e-9):
         raise IKError(index, "solution outside the joint limits")
     why = volume.why_outside(robot.tool_pose(q))

@@ -15,22 +15,28 @@ from drakerelax.geometry import angle_between
 @dataclass(frozen=True)
 class ViaPoint:
     """A via-point of a result, re-derived by forward kinematics from its IK solution."""
+
     index: int
-    time: float                   #: s, when the trajectory passes it
-    q: np.ndarray                 #: joint configuration (rad, m)
-    position: np.ndarray          #: p_WG, m
-    quaternion_wxyz: np.ndarray   #: R_WG
-    inside: bool                  #: inside its volume, by FK
-    deviation_m: float            #: distance from the volume's nominal position
-    deviation_rad: float          #: angle of the approach axis from the nominal one
-    u: Optional[np.ndarray] = field(default=None)   #: the volume's parameters
+    time: float  #: s, when the trajectory passes it
+    q: np.ndarray  #: joint configuration (rad, m)
+    position: np.ndarray  #: p_WG, m
+    quaternion_wxyz: np.ndarray  #: R_WG
+    inside: bool  #: inside its volume, by FK
+    deviation_m: float  #: distance from the volume's nominal position
+    deviation_rad: float  #: angle of the approach axis from the nominal one
+    u: Optional[np.ndarray] = field(default=None)  #: the volume's parameters
 
     def as_dict(self):
-        return {"index": self.index, "time": float(self.time), "q": io.outputs.floats(self.q),
-                "position": io.outputs.floats(self.position),
-                "quaternion_wxyz": io.outputs.floats(self.quaternion_wxyz),
-                "inside": bool(self.inside), "deviation_m": float(self.deviation_m),
-                "deviation_deg": math.degrees(self.deviation_rad)}
+        return {
+            "index": self.index,
+            "time": float(self.time),
+            "q": io.outputs.floats(self.q),
+            "position": io.outputs.floats(self.position),
+            "quaternion_wxyz": io.outputs.floats(self.quaternion_wxyz),
+            "inside": bool(self.inside),
+            "deviation_m": float(self.deviation_m),
+            "deviation_deg": math.degrees(self.deviation_rad),
+        }
 
 
 def via_points_of(robot, volumes, evaluation):
@@ -40,15 +46,21 @@ def via_points_of(robot, volumes, evaluation):
     for index, (volume, q, u) in enumerate(zip(volumes, evaluation.q, evaluation.u)):
         X_WG = robot.tool_pose(q)
         X_nominal = volume.nominal_pose
-        points.append(ViaPoint(
-            index=index, time=float(times[index]), q=np.array(q),
-            position=X_WG.translation(),
-            quaternion_wxyz=X_WG.rotation().ToQuaternion().wxyz(),
-            inside=volume.contains(X_WG),
-            deviation_m=float(np.linalg.norm(X_WG.translation() - X_nominal.translation())),
-            deviation_rad=angle_between(X_WG.rotation().matrix()[:, 2],
-                                        X_nominal.rotation().matrix()[:, 2]),
-            u=np.array(u)))
+        points.append(
+            ViaPoint(
+                index=index,
+                time=float(times[index]),
+                q=np.array(q),
+                position=X_WG.translation(),
+                quaternion_wxyz=X_WG.rotation().ToQuaternion().wxyz(),
+                inside=volume.contains(X_WG),
+                deviation_m=float(np.linalg.norm(X_WG.translation() - X_nominal.translation())),
+                deviation_rad=angle_between(
+                    X_WG.rotation().matrix()[:, 2], X_nominal.rotation().matrix()[:, 2]
+                ),
+                u=np.array(u),
+            )
+        )
     return points
 
 
@@ -58,28 +70,29 @@ class Result:
 
     Costs are in ``units`` (rad/s³ for the jerk costs); times in s.
     """
-    scenario: object              #: the Scenario optimised (name, robot, volumes, limits)
-    method: str                   #: the search method ("rubber_band", ...)
+
+    scenario: object  #: the Scenario optimised (name, robot, volumes, limits)
+    method: str  #: the search method ("rubber_band", ...)
     cost_name: str
     units: str
     initial_cost: float
     cost: float
-    history: list                 #: cost after each iteration, first the initial cost
+    history: list  #: cost after each iteration, first the initial cost
     iterations: int
     evaluations: int
     wall_time_s: float
-    trajectory: object            #: JointTrajectory of the best path
-    via_points: list              #: ViaPoint per volume
-    feasibility: object           #: Feasibility: joint limits on the sample grid
+    trajectory: object  #: JointTrajectory of the best path
+    via_points: list  #: ViaPoint per volume
+    feasibility: object  #: Feasibility: joint limits on the sample grid
     duration_s: float
     sample_rate_hz: float
     stopped_by: StopReason = StopReason.ITERATIONS
     initial_trajectory: object = None
     initial_via_points: list = None
     initial_feasibility: object = None
-    motion_law: object = None             #: the law of the best path
-    initial_motion_law: object = None     #: the scenario's law (bound to the nominal path)
-    motion_law_history: list = None       #: case B: cost after each law-search sweep
+    motion_law: object = None  #: the law of the best path
+    initial_motion_law: object = None  #: the scenario's law (bound to the nominal path)
+    motion_law_history: list = None  #: case B: cost after each law-search sweep
     ik_solves: int = 0
     #: Speed envelopes (drakerelax.check.Envelope) of the final and the initial path
     #: under their laws; None on the intermediate results given to callbacks.

@@ -1,4 +1,5 @@
 """Shared fixtures: the two robots, the case-A C-arm arc and its initial IK solutions."""
+
 import numpy as np
 import pytest
 
@@ -46,8 +47,14 @@ def motion_law(case_a):
 @pytest.fixture(scope="session")
 def initial(case_a):
     """The nominal path: every via-volume at u = 0, IK chained from q_seed."""
-    evaluator = Evaluator(case_a.robot, case_a.volumes, case_a.motion_law, case_a.cost,
-                          case_a.sample_rate_hz, case_a.q_seed)
+    evaluator = Evaluator(
+        case_a.robot,
+        case_a.volumes,
+        case_a.motion_law,
+        case_a.cost,
+        case_a.sample_rate_hz,
+        case_a.q_seed,
+    )
     return evaluator.initial()
 
 

@@ -34,15 +34,20 @@ def strict_ur5e_yaml(robot, count, duration):
     along a straight joint-space line (so each is reachable), minimum-jerk law."""
     import numpy as np
     from pydrake.math import RollPitchYaw
+
     q_a = np.array([0.2, -1.3, 1.5, -1.8, -1.5, 0.1])
     q_b = np.array([0.8, -1.0, 1.1, -1.7, -1.4, 0.5])
     entries = []
     for s in np.linspace(0, 1, count):
         X = robot.tool_pose((1 - s) * q_a + s * q_b)
         rpy = np.degrees(RollPitchYaw(X.rotation()).vector())
-        entries.append("  - fixed_pose: {position: [%s], rpy_deg: [%s]}" % (
-            ", ".join(repr(float(v)) for v in X.translation()),
-            ", ".join(repr(float(v)) for v in rpy)))
+        entries.append(
+            "  - fixed_pose: {position: [%s], rpy_deg: [%s]}"
+            % (
+                ", ".join(repr(float(v)) for v in X.translation()),
+                ", ".join(repr(float(v)) for v in rpy),
+            )
+        )
     return f"""
 name: strict
 robot: {{model: package://drakerelax/robots/ur5e.urdf, tool_frame: tool0,

@@ -1,14 +1,15 @@
 """Approach and retract moves (ruckig): limits by finite differences of the exported
 trajectory.csv, exact ends at rest, and the ``--with-approach`` command line."""
+
 import csv
 import json
 
 import numpy as np
 import pytest
-
-from drakerelax.trajectory import JointMove
-from drakerelax.cli import main
 from small_case import small_carm_yaml
+
+from drakerelax.cli import main
+from drakerelax.trajectory import JointMove
 
 CARM_VELOCITY = np.array([1.832596, 1.762783, 1.867502, 2.373648, 2.251475, 3.595378])
 CARM_ACCELERATION = np.array([2.5, 2.5, 2.5, 7.0, 7.0, 10.0])
@@ -51,8 +52,9 @@ def program_files(tmp_path_factory):
     scenario = folder / "small.yaml"
     scenario.write_text(with_home(small_carm_yaml()))
     out = folder / "out"
-    code = main(["optimize", str(scenario), "--iterations", "0", "--out", str(out),
-                 "--with-approach"])
+    code = main(
+        ["optimize", str(scenario), "--iterations", "0", "--out", str(out), "--with-approach"]
+    )
     assert code == 0
     with open(out / "trajectory.csv") as stream:
         rows = list(csv.reader(stream))
@@ -87,7 +89,7 @@ def test_approach_within_limits_and_ends_at_first_via_at_rest(program_files):
     q, names = split(rows)
     approach = q[names == "approach"]
     assert np.array_equal(approach[0], HOME)
-    assert np.array_equal(approach[-1], np.array(via[0]["q"]))   # exactly
+    assert np.array_equal(approach[-1], np.array(via[0]["q"]))  # exactly
     assert_within_limits_by_differences(approach, JERK)
     assert_at_rest(approach, JERK, at_end=True)
     assert_at_rest(approach, JERK, at_end=False)
@@ -96,7 +98,7 @@ def test_approach_within_limits_and_ends_at_first_via_at_rest(program_files):
 def test_retract_within_limits_and_starts_at_last_via_at_rest(program_files):
     rows, via, _ = program_files
     q, names = split(rows)
-    retract = q[names == "retract"]    # its first row is the junction with the motion
+    retract = q[names == "retract"]  # its first row is the junction with the motion
     assert np.array_equal(retract[0], np.array(via[-1]["q"]))
     assert np.array_equal(retract[-1], HOME)
     assert_within_limits_by_differences(retract, JERK)
@@ -110,7 +112,7 @@ def test_random_moves_within_limits():
         q0, q1 = rng.uniform(-1.0, 1.0, (2, 6))
         move = JointMove(q0, q1, CARM_VELOCITY, CARM_ACCELERATION, JERK, time_step=DT)
         steps = move.duration / DT
-        assert abs(steps - round(steps)) < 1e-9          # a whole number of samples
+        assert abs(steps - round(steps)) < 1e-9  # a whole number of samples
         t = np.arange(round(steps) + 1) * DT
         q = move.evaluate(t)[0]
         assert not np.any(np.isnan(q))
@@ -124,7 +126,16 @@ def test_random_moves_within_limits():
 def test_with_approach_needs_home(tmp_path, capsys):
     scenario = tmp_path / "small.yaml"
     scenario.write_text(small_carm_yaml())
-    code = main(["optimize", str(scenario), "--iterations", "0", "--out",
-                 str(tmp_path / "out"), "--with-approach"])
+    code = main(
+        [
+            "optimize",
+            str(scenario),
+            "--iterations",
+            "0",
+            "--out",
+            str(tmp_path / "out"),
+            "--with-approach",
+        ]
+    )
     assert code == 2
     assert "robot.home" in capsys.readouterr().err

@@ -11,15 +11,20 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from small_case import small_carm_yaml
 
 import drakerelax as dr
 from drakerelax.robot import models_dir
-from small_case import small_carm_yaml
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "drakerelax", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "drakerelax", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=600,
+    )
 
 
 def write(tmp_path, text, name="scenario.yaml"):
@@ -31,21 +36,40 @@ def write(tmp_path, text, name="scenario.yaml"):
 GOOD = small_carm_yaml()
 
 
-@pytest.mark.parametrize("old, new, message", [
-    ("  base_frame: base_link", "  base_frame: base_link\n  bogus: 1", r"robot\.bogus: unknown key"),
-    ("sample_rate_hz: 250", "sample_rate_hz: fast", r"sample_rate_hz: expected a number"),
-    ("q_seed: [-0.454, -0.198, 0.327, -1.314, -0.471, 1.983]", "q_seed: [0, 0, 0]",
-     r"robot\.q_seed: expected 6 values"),
-    ("acceleration_limits: [2.5, 2.5, 2.5, 7.0, 7.0, 10.0]", "acceleration_limits: [2.5, 2.5]",
-     r"robot\.acceleration_limits: expected 6 values"),
-    ("tool_frame: xray_source", "tool_frame: nozzle",
-     r"robot\.tool_frame: unknown frame 'nozzle'.*xray_source"),
-    ("distance_tolerance: 0.02", "distance_tolerance: -0.02", r"distance_tolerance.*positive"),
-    ("duration: 4.0", "duration: 0", r"duration: must be positive"),
-    ("isocenter: [1.7, 0.0, 1.0]", "isocenter: [6.7, 0.0, 1.0]", r"via-point 0: unreachable"),
-    ("model: package://drakerelax/robots/carm_robot.urdf", "model: robots/missing.urdf",
-     r"robot\.model: file not found"),
-])
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        (
+            "  base_frame: base_link",
+            "  base_frame: base_link\n  bogus: 1",
+            r"robot\.bogus: unknown key",
+        ),
+        ("sample_rate_hz: 250", "sample_rate_hz: fast", r"sample_rate_hz: expected a number"),
+        (
+            "q_seed: [-0.454, -0.198, 0.327, -1.314, -0.471, 1.983]",
+            "q_seed: [0, 0, 0]",
+            r"robot\.q_seed: expected 6 values",
+        ),
+        (
+            "acceleration_limits: [2.5, 2.5, 2.5, 7.0, 7.0, 10.0]",
+            "acceleration_limits: [2.5, 2.5]",
+            r"robot\.acceleration_limits: expected 6 values",
+        ),
+        (
+            "tool_frame: xray_source",
+            "tool_frame: nozzle",
+            r"robot\.tool_frame: unknown frame 'nozzle'.*xray_source",
+        ),
+        ("distance_tolerance: 0.02", "distance_tolerance: -0.02", r"distance_tolerance.*positive"),
+        ("duration: 4.0", "duration: 0", r"duration: must be positive"),
+        ("isocenter: [1.7, 0.0, 1.0]", "isocenter: [6.7, 0.0, 1.0]", r"via-point 0: unreachable"),
+        (
+            "model: package://drakerelax/robots/carm_robot.urdf",
+            "model: robots/missing.urdf",
+            r"robot\.model: file not found",
+        ),
+    ],
+)
 def test_bad_input_exits_2_with_one_line_message(tmp_path, old, new, message):
     assert old in GOOD
     path = write(tmp_path, GOOD.replace(old, new))
@@ -54,6 +78,7 @@ def test_bad_input_exits_2_with_one_line_message(tmp_path, old, new, message):
     lines = completed.stderr.strip().splitlines()
     assert len(lines) == 1, completed.stderr
     import re
+
     assert re.search(message, lines[0]), lines[0]
     assert "Traceback" not in completed.stderr
     assert not (tmp_path / "out").exists()
@@ -90,9 +115,21 @@ def test_small_case_end_to_end(small_run):
     completed, path, out = small_run
     assert completed.returncode == 0, completed.stderr
     summary = json.loads((out / "summary.json").read_text())
-    for key in ["scenario", "cost_name", "units", "initial_cost", "cost", "iterations",
-                "evaluations", "wall_time_s", "history", "duration_s", "sample_rate_hz",
-                "feasible", "violations"]:
+    for key in [
+        "scenario",
+        "cost_name",
+        "units",
+        "initial_cost",
+        "cost",
+        "iterations",
+        "evaluations",
+        "wall_time_s",
+        "history",
+        "duration_s",
+        "sample_rate_hz",
+        "feasible",
+        "violations",
+    ]:
         assert key in summary, key
     assert summary["scenario"] == "small_carm" and summary["cost_name"] == "max_joint_jerk"
     assert summary["history"][0] == summary["initial_cost"]
@@ -129,6 +166,7 @@ def test_via_points_json_rederived(small_run):
     context = plant.CreateDefaultContext()
     from pydrake.common.eigen_geometry import Quaternion
     from pydrake.math import RigidTransform, RotationMatrix
+
     for volume, point in zip(scenario.volumes, points):
         plant.SetPositions(context, point["q"])
         X = plant.CalcRelativeTransform(context, plant.world_frame(), scenario.robot.tool_frame)
@@ -151,7 +189,9 @@ def test_show_expands_shorthand_and_loads_again(tmp_path):
     again = dr.scenario_from_yaml(completed.stdout)
     original = dr.scenario_from_yaml(GOOD)
     for a, b in zip(original.volumes, again.volumes):
-        np.testing.assert_allclose(a.nominal_pose.GetAsMatrix4(), b.nominal_pose.GetAsMatrix4(), atol=1e-12)
+        np.testing.assert_allclose(
+            a.nominal_pose.GetAsMatrix4(), b.nominal_pose.GetAsMatrix4(), atol=1e-12
+        )
 
 
 def test_console_script_is_installed():
@@ -162,10 +202,13 @@ def test_console_script_is_installed():
 
 
 def test_bundled_models_load_from_any_folder(tmp_path):
-    code = ("import drakerelax as dr; s = dr.load_scenario(dr.bundled_scenario('carm_case_b')); "
-            "print(len(s.volumes), s.robot.joint_names[0])")
-    completed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                               cwd=tmp_path, timeout=300)
+    code = (
+        "import drakerelax as dr; s = dr.load_scenario(dr.bundled_scenario('carm_case_b')); "
+        "print(len(s.volumes), s.robot.joint_names[0])"
+    )
+    completed = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=300
+    )
     assert completed.returncode == 0, completed.stderr
     assert completed.stdout.split() == ["21", "joint_a1"]
 
@@ -173,6 +216,7 @@ def test_bundled_models_load_from_any_folder(tmp_path):
 def test_outputs_are_written_with_the_usual_permissions(small_run):
     import os
     import stat
+
     _, _, out = small_run
     umask = os.umask(0)
     os.umask(umask)

@@ -4,21 +4,23 @@ Every expectation is re-derived here: the closed-form bang-bang time of a one-jo
 move, and the joint velocities and accelerations of time-scaled laws by the chain rule,
 judged by the sampled-grid check.
 """
+
 import math
 
 import numpy as np
 import pytest
+from small_case import small_carm_yaml
 
 import drakerelax as dr
 from drakerelax.check import speed_envelope, trajectory_envelope
 from drakerelax.trajectory import Samples, build_trajectory, sample_times
-from small_case import small_carm_yaml
 
 ONE_JOINT_URDF = """<?xml version="1.0"?>
 <robot name="one_joint">
   <link name="base"/>
   <link name="arm">
-    <inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
+    <inertial><mass value="1"/>
+      <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
   </link>
   <link name="tip"/>
   <joint name="shoulder" type="revolute">
@@ -47,7 +49,7 @@ def one_joint_robot(tmp_path_factory):
     return dr.Robot(str(path), "tip", base_frame="base", acceleration_limits=[2.0])
 
 
-@pytest.mark.parametrize("q_end", [2.5, 0.6])   # cruise at 1.5 rad/s reached / not reached
+@pytest.mark.parametrize("q_end", [2.5, 0.6])  # cruise at 1.5 rad/s reached / not reached
 def test_one_joint_minimum_time_matches_closed_form(one_joint_robot, q_end):
     q0 = -0.4
     law = dr.MinimumJerk(4.0)
@@ -55,8 +57,9 @@ def test_one_joint_minimum_time_matches_closed_form(one_joint_robot, q_end):
     # The tool point moves on a circle, so the joint path is linear in arc length.
     sigma = np.linspace(0, 1, 11)
     assert np.allclose(trajectory.path(sigma)[:, 0], q0 + sigma * (q_end - q0), atol=1e-9)
-    envelope = trajectory_envelope(trajectory, one_joint_robot.velocity_limits,
-                                   one_joint_robot.acceleration_limits)
+    envelope = trajectory_envelope(
+        trajectory, one_joint_robot.velocity_limits, one_joint_robot.acceleration_limits
+    )
     expected = closed_form_min_time(q_end - q0, 1.5, 2.0)
     assert envelope.min_duration_s == pytest.approx(expected, rel=0.01)
 
@@ -99,21 +102,28 @@ def grid_samples(trajectory, law, rate_hz=250):
     s = np.clip(s, 0.0, 1.0)
     Q1, Q2, Q3 = (trajectory.path(s, k) for k in (1, 2, 3))
     sd, sdd, sddd = sd[:, None], sdd[:, None], sddd[:, None]
-    return Samples(t, trajectory.path(s), Q1 * sd, Q2 * sd**2 + Q1 * sdd,
-                   Q3 * sd**3 + 3 * Q2 * sd * sdd + Q1 * sddd, trajectory.joint_names)
+    return Samples(
+        t,
+        trajectory.path(s),
+        Q1 * sd,
+        Q2 * sd**2 + Q1 * sdd,
+        Q3 * sd**3 + 3 * Q2 * sd * sdd + Q1 * sddd,
+        trajectory.joint_names,
+    )
 
 
 def speed_factor(samples, robot):
     """How much faster the sampled law could be played before the grid check fails."""
-    return max(np.max(np.abs(samples.qd) / robot.velocity_limits),
-               math.sqrt(np.max(np.abs(samples.qdd) / robot.acceleration_limits)))
+    return max(
+        np.max(np.abs(samples.qd) / robot.velocity_limits),
+        math.sqrt(np.max(np.abs(samples.qdd) / robot.acceleration_limits)),
+    )
 
 
 @pytest.fixture(scope="module")
 def carm_envelope(case_a, initial):
     robot = case_a.robot
-    return trajectory_envelope(initial.trajectory, robot.velocity_limits,
-                               robot.acceleration_limits)
+    return trajectory_envelope(initial.trajectory, robot.velocity_limits, robot.acceleration_limits)
 
 
 def test_scaled_law_agrees_with_grid_check(case_a, initial, carm_envelope):

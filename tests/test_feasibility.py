@@ -1,7 +1,7 @@
 """Feasibility: violations re-derived from finite differences of the trajectory and
 limits read from the URDF."""
+
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -42,7 +42,7 @@ def test_too_fast_law_reports_the_broken_velocity_limit(carm, fast):
     for v in velocity:
         j = carm.joint_names.index(v.joint)
         assert abs(v.limit) == pytest.approx(urdf[v.joint], abs=1e-12)
-        assert np.any(np.isclose(samples.t, v.time, atol=1e-12))   # a grid time
+        assert np.any(np.isclose(samples.t, v.time, atol=1e-12))  # a grid time
         speed = fd_velocity(trajectory, np.array([v.time]), j)[0]
         assert speed == pytest.approx(v.value, rel=1e-6)
         assert np.sign(speed) == np.sign(v.limit)
@@ -63,8 +63,11 @@ def test_every_velocity_excess_is_reported(carm, fast):
             if not over.any():
                 continue
             found += 1
-            reported = [v for v in feasibility.violations if v.kind == "velocity"
-                        and v.joint == name and np.sign(v.limit) == sign]
+            reported = [
+                v
+                for v in feasibility.violations
+                if v.kind == "velocity" and v.joint == name and np.sign(v.limit) == sign
+            ]
             assert reported, (name, sign)
             worst = t[np.argmax(sign * speed)]
             assert any(abs(v.time - worst) < 1e-9 for v in reported)
@@ -94,8 +97,7 @@ def test_slow_law_has_no_violations(carm, via_q):
 def _quiet_samples(carm, n=100):
     t = np.arange(n) / 100.0
     zeros = np.zeros((n, carm.num_positions))
-    return dr.Samples(t, zeros.copy(), zeros.copy(), zeros.copy(), zeros.copy(),
-                      carm.joint_names)
+    return dr.Samples(t, zeros.copy(), zeros.copy(), zeros.copy(), zeros.copy(), carm.joint_names)
 
 
 def test_single_spike_gives_one_violation(carm):
@@ -115,7 +117,7 @@ def test_a_run_is_one_violation_at_its_worst_sample(carm):
     j = carm.joint_names.index("joint_a5")
     limit = carm.acceleration_limits[j]
     samples.qdd[50:55, j] = -limit * np.array([1.1, 1.3, 1.6, 1.2, 1.05])
-    samples.qdd[80, j] = -limit * 0.999   # within the limit
+    samples.qdd[80, j] = -limit * 0.999  # within the limit
     (v,) = dr.check_limits(samples, carm).violations
     assert (v.kind, v.joint) == ("acceleration", "joint_a5")
     assert v.time == pytest.approx(0.52, abs=1e-12)

@@ -2,15 +2,16 @@
 
 Independent of any drakerelax code: the URDFs are loaded directly with pydrake.
 """
+
 import math
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
+
 from drakerelax.robot import models_dir
 
 ROBOTS = models_dir() / "robots"
@@ -153,16 +154,26 @@ UR5E_DH = dict(
     a=[0, -0.425, -0.3922, 0, 0, 0],
     alpha=[math.pi / 2, 0, 0, math.pi / 2, -math.pi / 2, 0],
 )
-UR5E_JOINTS = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-               "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
+UR5E_JOINTS = [
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+]
 
 
 def dh(theta, d, a, alpha):
     ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
-    return np.array([[ct, -st * ca, st * sa, a * ct],
-                     [st, ct * ca, -ct * sa, a * st],
-                     [0, sa, ca, d],
-                     [0, 0, 0, 1]])
+    return np.array(
+        [
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0, sa, ca, d],
+            [0, 0, 0, 1],
+        ]
+    )
 
 
 def ur5e_fk_dh(q):
@@ -181,8 +192,16 @@ def test_ur5e_joints_and_limits(ur5e):
     plant, _ = ur5e
     assert plant.num_positions() == 6
     assert plant.HasModelInstanceNamed("ur5e")
-    for name in ["base_link", "shoulder_link", "upper_arm_link", "forearm_link",
-                 "wrist_1_link", "wrist_2_link", "wrist_3_link", "tool0"]:
+    for name in [
+        "base_link",
+        "shoulder_link",
+        "upper_arm_link",
+        "forearm_link",
+        "wrist_1_link",
+        "wrist_2_link",
+        "wrist_3_link",
+        "tool0",
+    ]:
         assert plant.HasFrameNamed(name)
     for name in UR5E_JOINTS:
         j = plant.GetJointByName(name)
@@ -190,9 +209,18 @@ def test_ur5e_joints_and_limits(ur5e):
         assert j.position_lower_limits()[0] == pytest.approx(-lim)
         assert j.position_upper_limits()[0] == pytest.approx(lim)
         assert j.velocity_upper_limits()[0] == pytest.approx(math.pi)
-    total = sum(plant.GetBodyByName(b).default_mass() for b in
-                ["base_link_inertia", "shoulder_link", "upper_arm_link", "forearm_link",
-                 "wrist_1_link", "wrist_2_link", "wrist_3_link"])
+    total = sum(
+        plant.GetBodyByName(b).default_mass()
+        for b in [
+            "base_link_inertia",
+            "shoulder_link",
+            "upper_arm_link",
+            "forearm_link",
+            "wrist_1_link",
+            "wrist_2_link",
+            "wrist_3_link",
+        ]
+    )
     assert 18 < total < 24
 
 
@@ -200,8 +228,9 @@ def test_ur5e_dh_fk(ur5e):
     plant, context = ur5e
     # ur_description: DH base frame "base" = base_link rotated by pi about z.
     X_BLB = RigidTransform(RotationMatrix.MakeZRotation(math.pi))
-    np.testing.assert_allclose(pose(plant, context, "base", "base_link").GetAsMatrix4(),
-                               X_BLB.GetAsMatrix4(), atol=1e-12)
+    np.testing.assert_allclose(
+        pose(plant, context, "base", "base_link").GetAsMatrix4(), X_BLB.GetAsMatrix4(), atol=1e-12
+    )
     qs = [np.zeros(6)] + random_qs(plant, n=5)
     for q in qs:
         plant.SetPositions(context, q)
@@ -216,6 +245,7 @@ def test_ur5e_dh_fk(ur5e):
 
 # --------------------------------------------------------------------------- parser
 
+
 @pytest.mark.parametrize("path", [CARM, UR5E])
 def test_parses_without_warnings(path, capfd):
     with warnings.catch_warnings():
@@ -227,6 +257,7 @@ def test_parses_without_warnings(path, capfd):
 
 def test_package_xml():
     from pydrake.multibody.parsing import PackageMap
+
     pm = PackageMap()
     pm.AddPackageXml(str(models_dir() / "package.xml"))
     assert pm.Contains("drakerelax")

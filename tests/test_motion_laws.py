@@ -1,5 +1,6 @@
 """Motion laws: derivatives by finite differences, boundary values, the trapezoidal law
 against its closed form, and validation errors."""
+
 import numpy as np
 import pytest
 
@@ -24,8 +25,11 @@ LAWS = {
     "nodes": lambda: dr.Nodes(T, nodes_values()),
 }
 #: Knot times of the spline laws (where s⃛ jumps); none for the quintic.
-KNOTS = {"trapezoidal": np.linspace(0, T, 11), "minimum_jerk": np.array([]),
-         "nodes": np.linspace(0, T, 9)}
+KNOTS = {
+    "trapezoidal": np.linspace(0, T, 11),
+    "minimum_jerk": np.array([]),
+    "nodes": np.linspace(0, T, 9),
+}
 
 
 @pytest.mark.parametrize("name", LAWS)
@@ -52,7 +56,7 @@ def test_boundary_values_and_monotone(name):
     law = LAWS[name]()
     s, sd, _, _ = law.evaluate([0.0, T])
     assert s[0] == 0.0 and s[1] == 1.0
-    assert abs(sd[0]) <= 1e-15 and abs(sd[1]) <= 1e-15   # round-off only (7e-18 seen)
+    assert abs(sd[0]) <= 1e-15 and abs(sd[1]) <= 1e-15  # round-off only (7e-18 seen)
     t = np.linspace(0, T, 20001)
     values = law.evaluate(t)[0]
     assert np.all(np.diff(values) >= -1e-15)
@@ -66,20 +70,23 @@ def test_minimum_jerk_closed_form():
     law = dr.MinimumJerk(T)
     t = np.linspace(0, T, 101)
     tau = t / T
-    np.testing.assert_allclose(law.evaluate(t)[0], 10 * tau**3 - 15 * tau**4 + 6 * tau**5,
-                               atol=1e-14)
-    assert np.all(np.abs(law.evaluate([0.0, T])[2]) < 1e-14)   # starts/ends with s̈ = 0
+    np.testing.assert_allclose(
+        law.evaluate(t)[0], 10 * tau**3 - 15 * tau**4 + 6 * tau**5, atol=1e-14
+    )
+    assert np.all(np.abs(law.evaluate([0.0, T])[2]) < 1e-14)  # starts/ends with s̈ = 0
 
 
 def test_trapezoidal_close_to_the_ideal_profile():
     law = dr.Trapezoidal(T, 0.2, 11)
     t = np.linspace(0, T, 60001)
     t_a = 0.2 * T
-    v = 1.0 / (T - t_a)                 # cruise speed 1/(0.8 T)
+    v = 1.0 / (T - t_a)  # cruise speed 1/(0.8 T)
     a = v / t_a
-    s_ideal = np.where(t < t_a, 0.5 * a * t**2,
-                       np.where(t <= T - t_a, 0.5 * a * t_a**2 + v * (t - t_a),
-                                1.0 - 0.5 * a * (T - t) ** 2))
+    s_ideal = np.where(
+        t < t_a,
+        0.5 * a * t**2,
+        np.where(t <= T - t_a, 0.5 * a * t_a**2 + v * (t - t_a), 1.0 - 0.5 * a * (T - t) ** 2),
+    )
     sd_ideal = np.where(t < t_a, a * t, np.where(t <= T - t_a, v, a * (T - t)))
     s, sd, _, _ = law.evaluate(t)
     # Measured: max |s − s_ideal| = 1.53e-3; max ṡ = 1.0263 v; max |ṡ − ṡ_ideal| = 0.0718 v.
@@ -104,6 +111,7 @@ def test_spline_overshoot_is_not_monotone():
     # Node values never decrease, but the clamped spline through them dips: check the dip
     # in the test, then that the law is refused.
     from scipy.interpolate import CubicSpline
+
     values = [0.0, 0.0, 0.0, 1.0, 1.0]
     spline = CubicSpline(np.linspace(0, T, 5), values, bc_type=((1, 0.0), (1, 0.0)))
     assert np.min(spline(np.linspace(0, T, 10001), 1)) < -1e-3
@@ -117,9 +125,14 @@ def test_nodes_end_values(values):
         dr.Nodes(T, values)
 
 
-@pytest.mark.parametrize("make", [lambda d: dr.Trapezoidal(d, 0.2, 11),
-                                  lambda d: dr.MinimumJerk(d),
-                                  lambda d: dr.Nodes(d, [0.0, 0.5, 1.0])])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda d: dr.Trapezoidal(d, 0.2, 11),
+        lambda d: dr.MinimumJerk(d),
+        lambda d: dr.Nodes(d, [0.0, 0.5, 1.0]),
+    ],
+)
 @pytest.mark.parametrize("duration", [0.0, -1.0, float("nan")])
 def test_non_positive_duration(make, duration):
     with pytest.raises(dr.MotionLawError, match="duration"):

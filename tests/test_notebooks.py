@@ -11,8 +11,11 @@ NOTEBOOKS = sorted((Path(__file__).parents[1] / "notebooks").glob("*.ipynb"))
 
 
 def test_the_three_notebooks_exist():
-    assert [p.name for p in NOTEBOOKS] == ["01_case_study.ipynb", "02_custom_robot.ipynb",
-                                           "03_feasibility.ipynb"]
+    assert [p.name for p in NOTEBOOKS] == [
+        "01_case_study.ipynb",
+        "02_custom_robot.ipynb",
+        "03_feasibility.ipynb",
+    ]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
@@ -28,8 +31,9 @@ def test_notebook_runs(path, tmp_path, monkeypatch):
     monkeypatch.setenv("DRAKERELAX_NOTEBOOK_FAST", "1")
     monkeypatch.setenv("MPLBACKEND", "agg")
     book = nbformat.read(path, as_version=4)
-    client = NotebookClient(book, timeout=600, kernel_name="python3",
-                            resources={"metadata": {"path": str(tmp_path)}})
+    client = NotebookClient(
+        book, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+    )
     client.execute()  # raises CellExecutionError, with the cell and traceback, on error
     outputs = [o for cell in book.cells if cell.cell_type == "code" for o in cell.outputs]
     assert not [o for o in outputs if o.output_type == "error"]

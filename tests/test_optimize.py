@@ -4,10 +4,10 @@ the trajectory, a path with no freedom."""
 
 import numpy as np
 import pytest
+from small_case import small_carm_yaml, strict_ur5e_yaml
 
 import drakerelax as dr
 from drakerelax.trajectory import build_trajectory
-from small_case import small_carm_yaml, strict_ur5e_yaml
 
 
 @pytest.fixture(scope="module")
@@ -109,8 +109,10 @@ def test_keyboard_interrupt_keeps_best(small):
 
 def test_motion_law_search_keeps_ends_and_lowers_cost(small):
     from drakerelax.evaluator import Evaluator
-    evaluator = Evaluator(small.robot, small.volumes, small.motion_law, small.cost,
-                          small.sample_rate_hz, small.q_seed)
+
+    evaluator = Evaluator(
+        small.robot, small.volumes, small.motion_law, small.cost, small.sample_rate_hz, small.q_seed
+    )
     base = evaluator.initial()
     best, history = dr.optimize_motion_law(evaluator, base, nodes=7, iterations=5)
     law = best.trajectory.motion_law
@@ -127,18 +129,21 @@ def test_motion_law_search_keeps_ends_and_lowers_cost(small):
 
 def test_scenario_from_python_parts_with_a_custom_cost():
     from pydrake.math import RollPitchYaw
+
     robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0")
     q0 = np.array([0.2, -1.3, 1.5, -1.8, -1.5, 0.1])
     X0 = robot.tool_pose(q0)
     rpy = np.degrees(RollPitchYaw(X0.rotation()).vector())
-    volumes = [dr.PoseBall(X0.translation() + [0.0, 0.04 * k, 0.0], rpy, 0.003, 10, 180)
-               for k in range(5)]
+    volumes = [
+        dr.PoseBall(X0.translation() + [0.0, 0.04 * k, 0.0], rpy, 0.003, 10, 180) for k in range(5)
+    ]
 
     def peak_speed(samples):
         return float(np.max(np.abs(samples.qd)))
 
-    scenario = dr.Scenario.from_parts(robot, q0, volumes, dr.MinimumJerk(2.0), name="seam",
-                                      cost=peak_speed)
+    scenario = dr.Scenario.from_parts(
+        robot, q0, volumes, dr.MinimumJerk(2.0), name="seam", cost=peak_speed
+    )
     result = dr.optimize(scenario, iterations=2)
     assert result.cost_name == "peak_speed"
     q_via = np.array([p.q for p in result.via_points])

@@ -1,9 +1,9 @@
 """The HTML report: one offline file, the right numbers, no server left behind, and a
 real browser (headless Chromium) that draws the 3D scene and decodes every plot."""
 
-import os
 import gc
 import html
+import os
 import re
 import shutil
 import socket
@@ -14,10 +14,10 @@ from html.parser import HTMLParser
 
 import numpy as np
 import pytest
+from small_case import small_carm_yaml, strict_ur5e_yaml
 
 import drakerelax as dr
 from drakerelax.errors import DrakeRelaxError
-from small_case import small_carm_yaml, strict_ur5e_yaml
 
 
 @pytest.fixture(scope="module")
@@ -57,8 +57,12 @@ def generated(small_result, tmp_path_factory):
     before = (threading.active_count(), _os_threads(), _listening_ports())
     written = dr.write_report(small_result, path)
     after = (threading.active_count(), _os_threads(), _listening_ports())
-    return {"path": written, "text": written.read_text(encoding="utf-8"),
-            "before": before, "after": after}
+    return {
+        "path": written,
+        "text": written.read_text(encoding="utf-8"),
+        "before": before,
+        "after": after,
+    }
 
 
 class _Links(HTMLParser):
@@ -123,16 +127,21 @@ def test_report_shows_the_result(small, small_result, generated):
     # differences of sampled positions (2 % covers the difference quotient's smoothing).
     before = float(_summary_cell(text, "cost before").split()[0])
     after = float(_summary_cell(text, "cost after").split()[0])
-    assert before == pytest.approx(_third_difference_jerk(small_result.initial_trajectory),
-                                   rel=0.02)
+    assert before == pytest.approx(
+        _third_difference_jerk(small_result.initial_trajectory), rel=0.02
+    )
     assert after == pytest.approx(_third_difference_jerk(small_result.trajectory), rel=0.02)
     assert float(_summary_cell(text, "reduction").split("×")[0]) == pytest.approx(
-        before / after, abs=0.006)
+        before / after, abs=0.006
+    )
     assert "envelope margin" in text
     # Each via-point row: inside by forward kinematics of the result's configuration, and
     # the deviation shown equals the FK distance from the volume's nominal position.
-    rows = re.findall(r'<tr class="(inside|outside)" data-index="(\d+)".*?'
-                      r'<td class="num deviation-mm">([^<]+)</td>', text)
+    rows = re.findall(
+        r'<tr class="(inside|outside)" data-index="(\d+)".*?'
+        r'<td class="num deviation-mm">([^<]+)</td>',
+        text,
+    )
     assert [int(i) for _, i, _ in rows] == list(range(len(small.volumes)))
     for (kind, index, shown_mm), point in zip(rows, small_result.via_points):
         volume = small.volumes[int(index)]
@@ -144,6 +153,7 @@ def test_report_shows_the_result(small, small_result, generated):
     images = re.findall(r'<img alt="[^"]*" src="data:image/png;base64,([^"]+)"', text)
     assert len(images) == 4
     import base64
+
     assert all(base64.b64decode(data)[:8] == b"\x89PNG\r\n\x1a\n" for data in images)
 
 
@@ -173,6 +183,7 @@ def test_a_taken_port_does_not_matter(small_result, tmp_path):
 
 def test_report_needs_the_scenario(small_result, tmp_path):
     import dataclasses
+
     bare = dataclasses.replace(small_result, scenario=None)
     with pytest.raises(DrakeRelaxError, match="scenario"):
         dr.write_report(bare, tmp_path / "report.html")
@@ -184,9 +195,12 @@ def test_strict_path_report_shows_zero_deviation(tmp_path):
     scenario = dr.scenario_from_yaml(text)
     result = dr.optimize(scenario, iterations=1)
     page = dr.write_report(result, tmp_path / "report.html", scenario).read_text()
-    rows = re.findall(r'<tr class="\w+" data-index="(\d+)" data-deviation-m="([^"]+)" '
-                      r'data-deviation-rad="([^"]+)">.*?<td class="num deviation-mm">([^<]+)'
-                      r'</td><td class="num deviation-deg">([^<]+)</td>', page)
+    rows = re.findall(
+        r'<tr class="\w+" data-index="(\d+)" data-deviation-m="([^"]+)" '
+        r'data-deviation-rad="([^"]+)">.*?<td class="num deviation-mm">([^<]+)'
+        r'</td><td class="num deviation-deg">([^<]+)</td>',
+        page,
+    )
     assert len(rows) == len(scenario.volumes) == 4
     for _, metres, radians, shown_mm, shown_deg in rows:
         assert float(metres) <= 1e-5 and float(radians) <= 1e-4  # membership tolerances
@@ -217,8 +231,12 @@ def test_cone_glyph_is_the_volume(small):
 
 # --- a real browser -----------------------------------------------------------------------
 def _chromium():
-    for name in (os.environ.get("DRAKERELAX_CHROMIUM"), "chromium", "chromium-browser",
-                 "google-chrome"):
+    for name in (
+        os.environ.get("DRAKERELAX_CHROMIUM"),
+        "chromium",
+        "chromium-browser",
+        "google-chrome",
+    ):
         if name and shutil.which(name):
             return shutil.which(name)
     return None
@@ -226,11 +244,22 @@ def _chromium():
 
 def _run_chromium(binary, url, *mode):
     with tempfile.TemporaryDirectory() as profile:
-        command = [binary, "--headless", "--no-sandbox", "--disable-gpu", "--use-gl=swiftshader",
-                   "--enable-unsafe-swiftshader", "--disable-background-networking",
-                   "--disable-component-update", "--no-first-run",
-                   f"--user-data-dir={profile}", "--window-size=1200,900",
-                   "--virtual-time-budget=2000", *mode, url]
+        command = [
+            binary,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--use-gl=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--no-first-run",
+            f"--user-data-dir={profile}",
+            "--window-size=1200,900",
+            "--virtual-time-budget=2000",
+            *mode,
+            url,
+        ]
         return subprocess.run(command, capture_output=True, text=True, timeout=150)
 
 
@@ -238,8 +267,10 @@ def _run_chromium(binary, url, *mode):
 def chromium():
     binary = _chromium()
     if binary is None:
-        reason = ("Chromium not found (Debian: apt-get install chromium; .ci/run installs "
-                  "it): the browser test of the report cannot run here")
+        reason = (
+            "Chromium not found (Debian: apt-get install chromium; .ci/run installs "
+            "it): the browser test of the report cannot run here"
+        )
         print(reason)
         pytest.skip(reason)
     return binary
@@ -260,6 +291,7 @@ def test_browser_draws_the_scene_and_decodes_every_plot(chromium, generated, tmp
     run = _run_chromium(chromium, url + "#scene-only", f"--screenshot={shot}")
     assert shot.is_file(), f"no screenshot: {run.stderr[-2000:]}"
     from matplotlib.image import imread
+
     pixels = imread(shot)[..., :3]
     assert pixels.shape[:2] == (900, 1200)
     saturation = pixels.max(axis=2) - pixels.min(axis=2)
@@ -274,18 +306,22 @@ def test_browser_draws_the_scene_and_decodes_every_plot(chromium, generated, tmp
 # --- the command line -------------------------------------------------------------------------
 def test_cli_optimize_report(tmp_path, capsys):
     from drakerelax.cli import main
+
     scenario = tmp_path / "small.yaml"
     scenario.write_text(small_carm_yaml())
     out = tmp_path / "out"
-    assert main(["optimize", str(scenario), "--iterations", "1", "--out", str(out),
-                 "--report"]) == 0
+    assert (
+        main(["optimize", str(scenario), "--iterations", "1", "--out", str(out), "--report"]) == 0
+    )
     assert {"summary.json", "trajectory.csv", "via_points.json", "report.html"} <= {
-        p.name for p in out.iterdir()}
+        p.name for p in out.iterdir()
+    }
     assert f"report written to {(out / 'report.html').resolve()}" in capsys.readouterr().out
 
 
 def test_cli_demo_report_defaults_to_out(tmp_path, monkeypatch, capsys):
     from drakerelax.cli import main
+
     monkeypatch.chdir(tmp_path)
     main(["demo", "--case", "A", "--iterations", "0", "--report"])
     report = tmp_path / "out" / "case_a" / "report.html"
@@ -299,20 +335,26 @@ def test_every_volume_type_is_drawn(tmp_path):
     strict = dr.scenario_from_yaml(strict_ur5e_yaml(robot, count=3, duration=2.0))
     first, middle, last = strict.volumes
     X = middle.nominal_pose
-    ball = dr.PoseBall(X.translation(), np.degrees(X.rotation().ToRollPitchYaw().vector()),
-                       0.005, 5, 180)
+    ball = dr.PoseBall(
+        X.translation(), np.degrees(X.rotation().ToRollPitchYaw().vector()), 0.005, 5, 180
+    )
     R_last = last.nominal_pose.rotation().matrix()
-    cone = dr.TruncatedCone(last.position + 0.3 * R_last[:, 2], last.position, 0.005, 2,
-                            x_hint=R_last[:, 0])
-    scenario = dr.Scenario.from_parts(robot, strict.q_seed, [first, ball, cone],
-                                      strict.motion_law)
+    cone = dr.TruncatedCone(
+        last.position + 0.3 * R_last[:, 2], last.position, 0.005, 2, x_hint=R_last[:, 0]
+    )
+    scenario = dr.Scenario.from_parts(robot, strict.q_seed, [first, ball, cone], strict.motion_law)
     from drakerelax.report.scene import draw_volumes, new_meshcat
+
     meshcat = new_meshcat()
     try:
         roles = draw_volumes(meshcat, scenario.volumes, scale=0.1)
-        for path in ("/volumes/000_fixed_pose/axes/axis", "/volumes/001_pose_ball/ball",
-                     "/volumes/001_pose_ball/axes/cone", "/volumes/002_truncated_cone/shell",
-                     "/targets/0"):
+        for path in (
+            "/volumes/000_fixed_pose/axes/axis",
+            "/volumes/001_pose_ball/ball",
+            "/volumes/001_pose_ball/axes/cone",
+            "/volumes/002_truncated_cone/shell",
+            "/targets/0",
+        ):
             assert meshcat.HasPath(path), path
         assert roles == {"axis", "ball", "axis_cone", "volume", "target"}
     finally:
@@ -320,4 +362,5 @@ def test_every_volume_type_is_drawn(tmp_path):
         gc.collect()
     # and every volume can be reached: the whole scene builds
     from drakerelax.report import scene_html
+
     assert "embedded-json" in scene_html(dr.optimize(scenario, iterations=0), scenario)

@@ -1,7 +1,7 @@
 """Robot: batched FK against the plant's own FK, joints and limits against the URDF,
 and the errors for bad models, frames and limit vectors."""
+
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,8 +18,14 @@ def urdf_movable_joints(path):
     for joint in ET.parse(path).getroot().iter("joint"):
         if joint.get("type") in ("revolute", "prismatic"):
             limit = joint.find("limit")
-            joints.append((joint.get("name"), float(limit.get("lower")),
-                           float(limit.get("upper")), float(limit.get("velocity"))))
+            joints.append(
+                (
+                    joint.get("name"),
+                    float(limit.get("lower")),
+                    float(limit.get("upper")),
+                    float(limit.get("velocity")),
+                )
+            )
     return joints
 
 
@@ -70,7 +76,7 @@ def test_unknown_tool_frame_lists_existing_frames():
         dr.Robot("package://drakerelax/robots/carm_robot.urdf", "xray_sourse")
     message = str(info.value)
     assert "xray_sourse" in message
-    assert "xray_source" in message.split(";", 1)[1]   # among the listed frames
+    assert "xray_source" in message.split(";", 1)[1]  # among the listed frames
     assert "link_6" in message
 
 
@@ -82,5 +88,4 @@ def test_missing_model_file(tmp_path):
 @pytest.mark.parametrize("limits", [[1.0] * 5, [1.0] * 7])
 def test_wrong_length_acceleration_limits(limits):
     with pytest.raises(dr.ModelError, match="expected 6 values"):
-        dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0",
-                 acceleration_limits=limits)
+        dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0", acceleration_limits=limits)

@@ -1,14 +1,15 @@
 """The jerk-limited ``s_curve`` law (ruckig): continuity, limits, boundaries, the
 impossible-T error, and its use from a scenario (tool-point speed by FK)."""
+
 import numpy as np
 import pytest
+from small_case import small_carm_yaml
 
 import drakerelax as dr
 from drakerelax.evaluator import Evaluator
 from drakerelax.motion import SCurve
-from small_case import small_carm_yaml
 
-L, V, A, J = 2.6, 0.5, 0.3, 1.0   # m, m/s, m/s², m/s³
+L, V, A, J = 2.6, 0.5, 0.3, 1.0  # m, m/s, m/s², m/s³
 
 
 def seven_phase_min_time(length, v, a, j):
@@ -41,14 +42,17 @@ def switch_times(law, step=1e-3):
 
 def test_scenario_key_builds_the_law():
     from drakerelax.scenario import build_motion_law, parse_spec
-    spec = parse_spec("motion_law: {s_curve: {duration: 8.0, max_speed: 0.5, "
-                      "max_acceleration: 1.0, max_jerk: 5.0}}")
+
+    spec = parse_spec(
+        "motion_law: {s_curve: {duration: 8.0, max_speed: 0.5, "
+        "max_acceleration: 1.0, max_jerk: 5.0}}"
+    )
     assert isinstance(build_motion_law(spec), SCurve)
 
 
 def test_continuous_up_to_acceleration(law):
     switches = switch_times(law)
-    assert len(switches) >= 4           # a jerk-limited profile has several phases
+    assert len(switches) >= 4  # a jerk-limited profile has several phases
     h = 1e-10
     before = law.evaluate(switches - h)
     after = law.evaluate(switches + h)
@@ -72,7 +76,7 @@ def test_within_tool_point_limits(law):
     assert np.max(sd) * L <= V * (1 + 1e-12)
     assert np.max(np.abs(sdd)) * L <= A * (1 + 1e-12)
     assert np.max(np.abs(sddd)) * L <= J * (1 + 1e-12)
-    assert np.max(np.abs(sddd)) * L == pytest.approx(J)   # the jerk limit is used
+    assert np.max(np.abs(sddd)) * L == pytest.approx(J)  # the jerk limit is used
 
 
 def test_boundary_values_exact(law):
@@ -81,7 +85,7 @@ def test_boundary_values_exact(law):
 
 
 def test_impossible_duration_states_the_shortest():
-    shortest = seven_phase_min_time(L, V, A, J)          # 7.1667 s
+    shortest = seven_phase_min_time(L, V, A, J)  # 7.1667 s
     with pytest.raises(dr.MotionLawError, match=r"shortest possible duration is 7\.1667 s"):
         SCurve(0.9 * shortest, V, A, J, path_length=L)
     assert SCurve(shortest + 1e-6, V, A, J, path_length=L).duration == shortest + 1e-6
@@ -91,16 +95,25 @@ def s_curve_yaml(duration, v, a, j):
     text = small_carm_yaml()
     old = "  trapezoidal: {duration: 4.0, accel_fraction: 0.2, nodes: 11}"
     assert old in text
-    return text.replace(old, f"  s_curve: {{duration: {duration}, max_speed: {v}, "
-                             f"max_acceleration: {a}, max_jerk: {j}}}")
+    return text.replace(
+        old,
+        f"  s_curve: {{duration: {duration}, max_speed: {v}, "
+        f"max_acceleration: {a}, max_jerk: {j}}}",
+    )
 
 
 def test_from_scenario_tool_speed_by_fk():
     """The law binds to the nominal tool-path length; the tool point's speed along the
     path, re-derived by forward kinematics, stays within max_speed and reaches T."""
     scenario = dr.scenario_from_yaml(s_curve_yaml(4.0, 0.3, 0.5, 2.0))
-    evaluator = Evaluator(scenario.robot, scenario.volumes, scenario.motion_law,
-                          scenario.cost, scenario.sample_rate_hz, scenario.q_seed)
+    evaluator = Evaluator(
+        scenario.robot,
+        scenario.volumes,
+        scenario.motion_law,
+        scenario.cost,
+        scenario.sample_rate_hz,
+        scenario.q_seed,
+    )
     initial = evaluator.initial()
     assert initial.feasibility.ok
     t = np.linspace(0.0, 4.0, 4001)
@@ -114,8 +127,17 @@ def test_from_scenario_tool_speed_by_fk():
 
 def test_from_scenario_impossible_duration():
     scenario = dr.scenario_from_yaml(s_curve_yaml(2.0, 0.3, 0.5, 2.0))
-    evaluator = Evaluator(scenario.robot, scenario.volumes, scenario.motion_law,
-                          scenario.cost, scenario.sample_rate_hz, scenario.q_seed)
-    with pytest.raises(dr.MotionLawError, match=r"motion_law\.s_curve\.duration: 2 s is too "
-                                                r"short.*shortest possible duration is \d"):
+    evaluator = Evaluator(
+        scenario.robot,
+        scenario.volumes,
+        scenario.motion_law,
+        scenario.cost,
+        scenario.sample_rate_hz,
+        scenario.q_seed,
+    )
+    with pytest.raises(
+        dr.MotionLawError,
+        match=r"motion_law\.s_curve\.duration: 2 s is too "
+        r"short.*shortest possible duration is \d",
+    ):
         evaluator.initial()

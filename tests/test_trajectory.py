@@ -1,6 +1,7 @@
 """The trajectory builder on the case-A arc: via-points reached, arc length follows the
 law, analytic derivatives match finite differences, and the jerk does not depend on
 the discretisation."""
+
 import numpy as np
 import pytest
 
@@ -81,12 +82,13 @@ def test_derivatives_agree_with_finite_differences(trajectory, motion_law):
     scales = [np.max(np.abs(d)) for d in trajectory.evaluate(grid)]
     for order in (1, 2, 3):
         fd = (plus[order - 1] - minus[order - 1]) / (2 * h)
-        mean = _interval_means(lambda x: trajectory.evaluate(x)[order], t, h)
+        mean = _interval_means(lambda x, k=order: trajectory.evaluate(x)[k], t, h)
         # Measured relative residuals: 2e-12 (q̇), 9e-13 (q̈), 8e-7 (q⃛).
         np.testing.assert_allclose(fd, mean, rtol=0, atol=1e-5 * scales[order])
-        if order < 3:   # q̇, q̈ are continuous: pointwise too, O(h²); measured 2e-8, 4e-7
-            np.testing.assert_allclose(fd, trajectory.evaluate(t)[order], rtol=0,
-                                       atol=1e-5 * scales[order])
+        if order < 3:  # q̇, q̈ are continuous: pointwise too, O(h²); measured 2e-8, 4e-7
+            np.testing.assert_allclose(
+                fd, trajectory.evaluate(t)[order], rtol=0, atol=1e-5 * scales[order]
+            )
     # Pointwise q⃛ at most points (measured: 98.7 % of them; the rest have a knot of the
     # re-spline within h, where q⃛ jumps).
     fd3 = (plus[2] - minus[2]) / (2 * h)
@@ -111,12 +113,18 @@ def test_jerk_does_not_depend_on_the_sample_rate(trajectory):
     assert abs(at_500 / at_250 - 1) < 0.01
 
 
-@pytest.mark.parametrize("resolution", [dr.Resolution(arc_length=2),
-                                        dr.Resolution(respline=1),
-                                        dr.Resolution(arc_length=2, respline=2)],
-                         ids=["arc_length=2", "respline=1", "arc_length=2,respline=2"])
-def test_jerk_does_not_depend_on_the_builder_resolution(carm, via_q, motion_law, trajectory,
-                                                       resolution):
+@pytest.mark.parametrize(
+    "resolution",
+    [
+        dr.Resolution(arc_length=2),
+        dr.Resolution(respline=1),
+        dr.Resolution(arc_length=2, respline=2),
+    ],
+    ids=["arc_length=2", "respline=1", "arc_length=2,respline=2"],
+)
+def test_jerk_does_not_depend_on_the_builder_resolution(
+    carm, via_q, motion_law, trajectory, resolution
+):
     refined = dr.build_trajectory(carm, via_q, motion_law, RATE, resolution)
     # The same trajectory (positions), to the accuracy of the arc length:
     t = np.linspace(0, motion_law.duration, 2001)

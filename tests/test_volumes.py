@@ -4,16 +4,17 @@ Every check here computes distances, angles and rolls with plain numpy from the
 volume's defining data (the values passed to its constructor), never from the
 volume's own bookkeeping.
 """
+
 import math
 
 import numpy as np
 import pytest
+from conftest import UR5E_Q
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 import drakerelax as dr
-from conftest import UR5E_Q
 
-TOL_M, TOL_RAD = 1e-5, 1e-4   # DESIGN.md membership tolerance
+TOL_M, TOL_RAD = 1e-5, 1e-4  # DESIGN.md membership tolerance
 
 # ----------------------------------------------------------------------------- helpers
 
@@ -130,8 +131,7 @@ def arc_cone(k):
     """Cone k of the case-A arc, from the scenario's own numbers (not from the package)."""
     theta = math.radians(-100 + 10 * k)
     iso = np.array([1.7, 0.0, 1.0])
-    return Cone(iso, iso + 0.75 * np.array([0.0, math.sin(theta), -math.cos(theta)]),
-                0.02, 6.0)
+    return Cone(iso, iso + 0.75 * np.array([0.0, math.sin(theta), -math.cos(theta)]), 0.02, 6.0)
 
 
 @pytest.fixture(scope="module")
@@ -145,10 +145,14 @@ def ur5e_nominal(ur5e):
 
 def ball_cases(rpy_deg, p):
     return {
-        "finite_roll": (dr.PoseBall(p, rpy_deg, 0.02, 10.0, 15.0),
-                        Ball(p, rpy_deg, 0.02, 10.0, 15.0)),
-        "roll_free": (dr.PoseBall(p, rpy_deg, 0.02, 10.0, 180.0),
-                      Ball(p, rpy_deg, 0.02, 10.0, 180.0)),
+        "finite_roll": (
+            dr.PoseBall(p, rpy_deg, 0.02, 10.0, 15.0),
+            Ball(p, rpy_deg, 0.02, 10.0, 15.0),
+        ),
+        "roll_free": (
+            dr.PoseBall(p, rpy_deg, 0.02, 10.0, 180.0),
+            Ball(p, rpy_deg, 0.02, 10.0, 180.0),
+        ),
     }
 
 
@@ -170,8 +174,11 @@ def test_cone_pose_inside(arc_volumes, beta_deg):
     rng = np.random.default_rng(0)
     for k in (0, 7, 20):
         cone = arc_cone(k)
-        volume = (arc_volumes[k] if beta_deg == 0 else
-                  dr.TruncatedCone(cone.apex, cone.nominal, 0.02, 6.0, roll_tolerance_deg=beta_deg))
+        volume = (
+            arc_volumes[k]
+            if beta_deg == 0
+            else dr.TruncatedCone(cone.apex, cone.nominal, 0.02, 6.0, roll_tolerance_deg=beta_deg)
+        )
         cone.beta = math.radians(beta_deg)
         assert volume.num_parameters == (3 if beta_deg == 0 else 4)
         for u in random_u(volume, rng, 20) + [volume.lower, volume.upper]:
@@ -182,7 +189,8 @@ def test_cone_pose_inside(arc_volumes, beta_deg):
             # The parameterisation (docstring): dr is the change of distance, |tilt| the angle.
             assert np.linalg.norm(p - cone.apex) - cone.r0 == pytest.approx(u[0], abs=1e-12)
             assert angle(p - cone.apex, cone.nominal - cone.apex) == pytest.approx(
-                math.hypot(u[1], u[2]), abs=1e-9)
+                math.hypot(u[1], u[2]), abs=1e-9
+            )
             np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
             assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
 
@@ -211,13 +219,13 @@ def test_cone_rejects_poses_just_outside(beta_deg):
         R = cone.zero_roll_frame(p)
         off_axis = rng.normal(size=3)
         off_axis -= (off_axis @ R[:, 2]) * R[:, 2]
-        candidates.append((rodrigues(off_axis, 1e-3) @ R, p, False))   # gaze off the apex
-        candidates.append((R @ rot_z(cone.beta + 1e-3), p, False))      # roll beyond
+        candidates.append((rodrigues(off_axis, 1e-3) @ R, p, False))  # gaze off the apex
+        candidates.append((R @ rot_z(cone.beta + 1e-3), p, False))  # roll beyond
         candidates.append((R @ rot_z(-cone.beta - 1e-3), p, False))
         if beta_deg > 0:
             candidates.append((R @ rot_z(cone.beta - 1e-6), p, True))
         for R_c, p_c, expected in candidates:
-            assert cone.inside(R_c, p_c) == expected          # the test's own geometry
+            assert cone.inside(R_c, p_c) == expected  # the test's own geometry
             assert volume.contains(make_pose(R_c, p_c)) == expected
 
 
@@ -257,9 +265,11 @@ def test_pose_ball_rejects_poses_just_outside(ur5e_nominal, case):
                 candidates.append((tilted @ rot_z(roll), p0, True))
         else:
             beta = math.radians(ball.beta)
-            candidates += [(tilted @ rot_z(beta + 1e-3), p0, False),
-                           (tilted @ rot_z(-beta - 1e-3), p0, False),
-                           (tilted @ rot_z(beta - 1e-6), p0, True)]
+            candidates += [
+                (tilted @ rot_z(beta + 1e-3), p0, False),
+                (tilted @ rot_z(-beta - 1e-3), p0, False),
+                (tilted @ rot_z(beta - 1e-6), p0, True),
+            ]
         for R_c, p_c, expected in candidates:
             assert ball.inside(R_c, p_c) == expected
             assert volume.contains(make_pose(R_c, p_c)) == expected
@@ -279,10 +289,11 @@ def test_fixed_pose(ur5e_nominal):
     for _ in range(4):
         axis = rng.normal(size=3)
         for R_c, p_c, expected in [
-                (R0, p0 + 1e-4 * axis / np.linalg.norm(axis), False),
-                (R0, p0 + 5e-6 * axis / np.linalg.norm(axis), True),
-                (rodrigues(axis, 1e-3) @ R0, p0, False),
-                (rodrigues(axis, 5e-5) @ R0, p0, True)]:
+            (R0, p0 + 1e-4 * axis / np.linalg.norm(axis), False),
+            (R0, p0 + 5e-6 * axis / np.linalg.norm(axis), True),
+            (rodrigues(axis, 1e-3) @ R0, p0, False),
+            (rodrigues(axis, 5e-5) @ R0, p0, True),
+        ]:
             assert fixed_inside(R0, p0, R_c, p_c) == expected
             assert volume.contains(make_pose(R_c, p_c)) == expected
 
@@ -305,7 +316,7 @@ def test_project_maps_into_the_parameter_set(arc_volumes, ur5e_nominal):
             else:
                 assert np.linalg.norm(v[:3]) <= 0.02 * (1 + 1e-12)
                 assert math.hypot(v[3], v[4]) <= math.radians(10.0) * (1 + 1e-12)
-            np.testing.assert_allclose(volume.project(v), v, atol=1e-15)   # idempotent
+            np.testing.assert_allclose(volume.project(v), v, atol=1e-15)  # idempotent
         inside = volume.project(0.3 * volume.upper)
         np.testing.assert_array_equal(volume.project(inside), inside)
 
@@ -315,7 +326,7 @@ def test_project_is_the_nearest_point(arc_volumes):
     alpha = math.radians(6.0)
     u = np.array([0.0, 3 * alpha, alpha])
     v = volume.project(u)
-    nearest = np.array([0.0, 3, 1]) * alpha / math.sqrt(10)   # radial projection on the disk
+    nearest = np.array([0.0, 3, 1]) * alpha / math.sqrt(10)  # radial projection on the disk
     assert np.linalg.norm(u - v) <= np.linalg.norm(u - nearest) + 1e-12
 
 
@@ -333,7 +344,7 @@ def test_cone_ik_puts_the_tool_inside(carm, arc_volumes, via_q):
             X = plant.CalcRelativeTransform(context, plant.world_frame(), carm.tool_frame)
             R, p = as_matrices(X)
             assert cone.inside(R, p), (k, u)
-            R_t, p_t = as_matrices(volume.pose(u))   # and at the requested pose
+            R_t, p_t = as_matrices(volume.pose(u))  # and at the requested pose
             assert np.linalg.norm(p - p_t) <= TOL_M
             assert fixed_inside(R_t, p_t, R, p)
             assert np.all(q >= carm.position_lower) and np.all(q <= carm.position_upper)
@@ -354,8 +365,9 @@ def test_pose_ball_and_fixed_ik_put_the_tool_inside(ur5e, ur5e_nominal, case):
         q_init = UR5E_Q + rng.normal(scale=0.05, size=6)
         q = dr.solve_via_point(ur5e, volume, u, q_init, 0)
         plant.SetPositions(context, q)
-        R, p = as_matrices(plant.CalcRelativeTransform(context, plant.world_frame(),
-                                                        ur5e.tool_frame))
+        R, p = as_matrices(
+            plant.CalcRelativeTransform(context, plant.world_frame(), ur5e.tool_frame)
+        )
         if inside is None:
             assert fixed_inside(R0, p0, R, p)
         else:

@@ -4,5 +4,11 @@ speed envelope of its path."""
 from drakerelax.check.envelope import Envelope, speed_envelope, trajectory_envelope
 from drakerelax.check.limits import Feasibility, Violation, check_limits
 
-__all__ = ["Envelope", "Feasibility", "Violation", "check_limits", "speed_envelope",
-           "trajectory_envelope"]
+__all__ = [
+    "Envelope",
+    "Feasibility",
+    "Violation",
+    "check_limits",
+    "speed_envelope",
+    "trajectory_envelope",
+]

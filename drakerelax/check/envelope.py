@@ -111,8 +111,12 @@ class LawMargin:
         return self.margin <= 1.0
 
     def as_dict(self):
-        return {"margin": float(self.margin), "sigma": float(self.sigma),
-                "time_s": float(self.time_s), "limit": self.limit}
+        return {
+            "margin": float(self.margin),
+            "sigma": float(self.sigma),
+            "time_s": float(self.time_s),
+            "limit": self.limit,
+        }
 
 
 @dataclass
@@ -172,8 +176,9 @@ class SpeedEnvelope:
         acceleration = np.abs(Q2 * sd[:, None] ** 2 + Q1 * sdd[:, None])
         acceleration = np.sqrt(acceleration / self.acceleration_limits)
         local = np.hstack([velocity, acceleration])
-        labels = ([f"velocity of {j}" for j in self.joint_names]
-                  + [f"acceleration of {j}" for j in self.joint_names])
+        labels = [f"velocity of {j}" for j in self.joint_names] + [
+            f"acceleration of {j}" for j in self.joint_names
+        ]
         k_speed = int(np.argmax(speed))
         k, j = np.unravel_index(int(np.argmax(local)), local.shape)
         if speed[k_speed] > local[k, j]:
@@ -186,8 +191,9 @@ class SpeedEnvelope:
         return LawMargin(value, float(sigma[k]), float(t[k]), label, speed)
 
 
-def speed_envelope(path, velocity_limits, acceleration_limits, joint_names=None,
-                   gridpoints=DEFAULT_GRID):
+def speed_envelope(
+    path, velocity_limits, acceleration_limits, joint_names=None, gridpoints=DEFAULT_GRID
+):
     """Time-optimal path parameterisation of ``path`` under joint limits (toppra).
 
     Parameters
@@ -215,18 +221,28 @@ def speed_envelope(path, velocity_limits, acceleration_limits, joint_names=None,
     nq = velocity_limits.size
     if joint_names is None:
         joint_names = [f"joint {j}" for j in range(nq)]
-    grid = (np.linspace(0.0, 1.0, int(gridpoints) + 1) if np.ndim(gridpoints) == 0
-            else np.asarray(gridpoints, float))
+    grid = (
+        np.linspace(0.0, 1.0, int(gridpoints) + 1)
+        if np.ndim(gridpoints) == 0
+        else np.asarray(gridpoints, float)
+    )
     v = np.where(np.isfinite(velocity_limits), velocity_limits, _NO_LIMIT)
     a = np.where(np.isfinite(acceleration_limits), acceleration_limits, _NO_LIMIT)
     instance = toppra.algorithm.TOPPRA(
-        [toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
-         toppra.constraint.JointAccelerationConstraint(np.column_stack([-a, a]))],
-        _ToppraPath(path, nq), gridpoints=grid, solver_wrapper="seidel")
+        [
+            toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
+            toppra.constraint.JointAccelerationConstraint(np.column_stack([-a, a])),
+        ],
+        _ToppraPath(path, nq),
+        gridpoints=grid,
+        solver_wrapper="seidel",
+    )
     _, sd, _ = instance.compute_parameterization(0.0, 0.0)
     if sd is None or not np.all(np.isfinite(sd)):
-        raise DrakeRelaxError("speed envelope: toppra cannot parameterise the path "
-                              f"({instance.problem_data.return_code})")
+        raise DrakeRelaxError(
+            "speed envelope: toppra cannot parameterise the path "
+            f"({instance.problem_data.return_code})"
+        )
     sd = np.maximum(np.asarray(sd, float), 0.0)
     sd[0] = sd[-1] = 0.0
     steps = 2.0 * np.diff(grid) / (sd[:-1] + sd[1:])
@@ -253,14 +269,14 @@ class Envelope:
         return {"min_duration_s": float(self.min_duration_s), **self.law.as_dict()}
 
 
-def trajectory_envelope(trajectory, velocity_limits, acceleration_limits,
-                        gridpoints=DEFAULT_GRID):
+def trajectory_envelope(trajectory, velocity_limits, acceleration_limits, gridpoints=DEFAULT_GRID):
     """The speed envelope of a :class:`JointTrajectory`'s path and the margin of its own
     motion law in it; None when no joint has a finite limit."""
     velocity_limits = np.asarray(velocity_limits, float)
     acceleration_limits = np.asarray(acceleration_limits, float)
     if not (np.any(np.isfinite(velocity_limits)) or np.any(np.isfinite(acceleration_limits))):
         return None
-    envelope = speed_envelope(trajectory.path, velocity_limits, acceleration_limits,
-                              trajectory.joint_names, gridpoints)
+    envelope = speed_envelope(
+        trajectory.path, velocity_limits, acceleration_limits, trajectory.joint_names, gridpoints
+    )
     return Envelope(envelope, envelope.margin_of(trajectory.motion_law))

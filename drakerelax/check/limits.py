@@ -14,18 +14,20 @@ _SLACK = 1e-9
 
 @dataclass
 class Violation:
-    kind: str          # "position", "velocity" or "acceleration"
+    kind: str  # "position", "velocity" or "acceleration"
     joint: str
-    time: float        # s
-    value: float       # rad, rad/s, rad/s² (m... for prismatic joints)
-    limit: float       # the bound that is broken, with its sign
+    time: float  # s
+    value: float  # rad, rad/s, rad/s² (m... for prismatic joints)
+    limit: float  # the bound that is broken, with its sign
 
     def as_dict(self):
         return asdict(self)
 
     def __str__(self):
-        return (f"{self.kind} of {self.joint} at t = {self.time:.3f} s: {self.value:.6g} "
-                f"beyond limit {self.limit:.6g}")
+        return (
+            f"{self.kind} of {self.joint} at t = {self.time:.3f} s: {self.value:.6g} "
+            f"beyond limit {self.limit:.6g}"
+        )
 
 
 @dataclass
@@ -66,18 +68,22 @@ def _collect(violations, kind, t, values, limit, joint, sign):
     mask = excess > _slack(limit)
     for start, stop in zip(*_runs(mask)):
         worst = start + int(np.argmax(excess[start:stop]))
-        violations.append(Violation(kind, joint, float(t[worst]), float(values[worst]),
-                                    float(limit)))
+        violations.append(
+            Violation(kind, joint, float(t[worst]), float(values[worst]), float(limit))
+        )
 
 
 def _all_within(samples, robot):
     """Quick test over all joints at once; the run-by-run report only when it fails."""
+
     def within(values, lower, upper):
-        return (np.all(values <= upper + _slack(upper))
-                and np.all(values >= lower - _slack(lower)))
-    return (within(samples.q, robot.position_lower, robot.position_upper)
-            and within(samples.qd, -robot.velocity_limits, robot.velocity_limits)
-            and within(samples.qdd, -robot.acceleration_limits, robot.acceleration_limits))
+        return np.all(values <= upper + _slack(upper)) and np.all(values >= lower - _slack(lower))
+
+    return (
+        within(samples.q, robot.position_lower, robot.position_upper)
+        and within(samples.qd, -robot.velocity_limits, robot.velocity_limits)
+        and within(samples.qdd, -robot.acceleration_limits, robot.acceleration_limits)
+    )
 
 
 def check_limits(samples, robot):
@@ -103,11 +109,18 @@ def check_limits(samples, robot):
         bounds = [
             ("position", samples.q[:, j], robot.position_lower[j], robot.position_upper[j]),
             ("velocity", samples.qd[:, j], -robot.velocity_limits[j], robot.velocity_limits[j]),
-            ("acceleration", samples.qdd[:, j], -robot.acceleration_limits[j],
-             robot.acceleration_limits[j]),
+            (
+                "acceleration",
+                samples.qdd[:, j],
+                -robot.acceleration_limits[j],
+                robot.acceleration_limits[j],
+            ),
         ]
-        checks = [(kind, values, limit, sign) for kind, values, lower, upper in bounds
-                  for limit, sign in ((upper, +1), (lower, -1))]
+        checks = [
+            (kind, values, limit, sign)
+            for kind, values, lower, upper in bounds
+            for limit, sign in ((upper, +1), (lower, -1))
+        ]
         for kind, values, limit, sign in checks:
             if np.isfinite(limit):
                 _collect(violations, kind, t, values, limit, joint, sign)

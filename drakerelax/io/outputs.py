@@ -21,16 +21,22 @@ def floats(values):
 def summary(result):
     """The contents of summary.json, as a dict."""
     out = {
-        "scenario": result.scenario.name, "method": result.method,
-        "cost_name": result.cost_name, "units": result.units,
-        "initial_cost": float(result.initial_cost), "cost": float(result.cost),
-        "iterations": int(result.iterations), "evaluations": int(result.evaluations),
+        "scenario": result.scenario.name,
+        "method": result.method,
+        "cost_name": result.cost_name,
+        "units": result.units,
+        "initial_cost": float(result.initial_cost),
+        "cost": float(result.cost),
+        "iterations": int(result.iterations),
+        "evaluations": int(result.evaluations),
         "wall_time_s": float(result.wall_time_s),
         "history": [float(c) for c in result.history],
-        "duration_s": float(result.duration_s), "sample_rate_hz": float(result.sample_rate_hz),
+        "duration_s": float(result.duration_s),
+        "sample_rate_hz": float(result.sample_rate_hz),
         "feasible": bool(result.feasible),
         "violations": [v.as_dict() for v in result.feasibility.violations],
-        "reduction": float(result.reduction), "stopped_by": result.stopped_by.value,
+        "reduction": float(result.reduction),
+        "stopped_by": result.stopped_by.value,
         "ik_solves": int(result.ik_solves),
         "motion_law": result.motion_law.describe() if result.motion_law else None,
     }
@@ -39,11 +45,15 @@ def summary(result):
         out["motion_law_nodes"] = floats(result.motion_law.values)
     if result.envelope is not None:
         e = result.envelope
-        out.update({"min_duration_s": float(e.min_duration_s),
-                    "envelope_margin": float(e.margin),
-                    "envelope_margin_time_s": float(e.law.time_s),
-                    "envelope_margin_sigma": float(e.law.sigma),
-                    "envelope_limit": e.law.limit})
+        out.update(
+            {
+                "min_duration_s": float(e.min_duration_s),
+                "envelope_margin": float(e.margin),
+                "envelope_margin_time_s": float(e.law.time_s),
+                "envelope_margin_sigma": float(e.law.sigma),
+                "envelope_limit": e.law.limit,
+            }
+        )
     if result.initial_envelope is not None:
         out["initial_envelope"] = result.initial_envelope.as_dict()
     if result.program is not None:

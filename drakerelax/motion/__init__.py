@@ -15,5 +15,13 @@ from drakerelax.motion.spline import Nodes, SplineLaw, Trapezoidal, nodes_from
 #: The motion-law types by their scenario key (``motion_law.<kind>``).
 MOTION_LAW_TYPES = {cls.kind: cls for cls in (Trapezoidal, MinimumJerk, Nodes, SCurve)}
 
-__all__ = ["MOTION_LAW_TYPES", "MinimumJerk", "MotionLaw", "Nodes", "SCurve", "SplineLaw",
-           "Trapezoidal", "nodes_from"]
+__all__ = [
+    "MOTION_LAW_TYPES",
+    "MinimumJerk",
+    "MotionLaw",
+    "Nodes",
+    "SCurve",
+    "SplineLaw",
+    "Trapezoidal",
+    "nodes_from",
+]

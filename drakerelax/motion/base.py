@@ -78,15 +78,20 @@ class MotionLaw:
         T = self.duration
         s0, sT = self.evaluate([0.0, T])[:2].T
         if abs(s0[0]) > 1e-12 or abs(sT[0] - 1.0) > 1e-12:
-            raise MotionLawError(f"{where}: must go from s(0) = 0 to s(T) = 1, "
-                                 f"got s(0) = {s0[0]:g}, s(T) = {sT[0]:g}")
+            raise MotionLawError(
+                f"{where}: must go from s(0) = 0 to s(T) = 1, "
+                f"got s(0) = {s0[0]:g}, s(T) = {sT[0]:g}"
+            )
         if abs(s0[1]) > 1e-9 or abs(sT[1]) > 1e-9:
-            raise MotionLawError(f"{where}: must start and end at rest, "
-                                 f"got ṡ(0) = {s0[1]:g}, ṡ(T) = {sT[1]:g} 1/s")
+            raise MotionLawError(
+                f"{where}: must start and end at rest, got ṡ(0) = {s0[1]:g}, ṡ(T) = {sT[1]:g} 1/s"
+            )
         t_min, speed_min = self._slowest()
         if speed_min < -_MONOTONE_TOL:
-            raise MotionLawError(f"{where}: not monotone: s decreases near t = {t_min:.3f} s "
-                                 f"(ṡ = {speed_min:.4g} 1/s)")
+            raise MotionLawError(
+                f"{where}: not monotone: s decreases near t = {t_min:.3f} s "
+                f"(ṡ = {speed_min:.4g} 1/s)"
+            )
 
     def _slowest(self):
         t = np.linspace(0.0, self.duration, 4001)

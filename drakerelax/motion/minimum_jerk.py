@@ -11,6 +11,7 @@ from drakerelax.motion.base import MotionLaw, check_duration
 @dataclass
 class MinimumJerkSpec:
     """``motion_law.minimum_jerk``: duration (s)."""
+
     duration: float = 0.0
 
 
@@ -27,9 +28,11 @@ class MinimumJerk(MotionLaw):
     def _evaluate(self, t):
         T = self.duration
         tau = t / T
-        return np.vstack([
-            tau**3 * (10 - 15 * tau + 6 * tau**2),
-            30 * tau**2 * (1 - tau) ** 2 / T,
-            60 * tau * (1 - 3 * tau + 2 * tau**2) / T**2,
-            60 * (1 - 6 * tau + 6 * tau**2) / T**3,
-        ])
+        return np.vstack(
+            [
+                tau**3 * (10 - 15 * tau + 6 * tau**2),
+                30 * tau**2 * (1 - tau) ** 2 / T,
+                60 * tau * (1 - 3 * tau + 2 * tau**2) / T**2,
+                60 * (1 - 6 * tau + 6 * tau**2) / T**3,
+            ]
+        )

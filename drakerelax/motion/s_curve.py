@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Trajectory
 
-from drakerelax.errors import MotionLawError
 from drakerelax._validate import positive
+from drakerelax.errors import MotionLawError
 from drakerelax.motion.base import MotionLaw, check_duration
 
 _WHERE = "motion_law.s_curve"
@@ -39,10 +39,11 @@ def _positive(value, key):
 class SCurveSpec:
     """``motion_law.s_curve``: jerk-limited law (ruckig) with tool-point limits, stretched
     to ``duration``."""
+
     duration: float = 0.0
-    max_speed: float = 0.0          #: m/s along the tool path
-    max_acceleration: float = 0.0   #: m/s²
-    max_jerk: float = 0.0           #: m/s³
+    max_speed: float = 0.0  #: m/s along the tool path
+    max_acceleration: float = 0.0  #: m/s²
+    max_jerk: float = 0.0  #: m/s³
 
 
 def rest_to_rest_profile(distance, max_speed, max_acceleration, max_jerk, duration=None):
@@ -60,7 +61,11 @@ def rest_to_rest_profile(distance, max_speed, max_acceleration, max_jerk, durati
     inp = InputParameter(1)
     inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
     inp.target_position, inp.target_velocity, inp.target_acceleration = [distance], [0.0], [0.0]
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [max_speed], [max_acceleration], [max_jerk]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = (
+        [max_speed],
+        [max_acceleration],
+        [max_jerk],
+    )
     if duration is not None:
         inp.minimum_duration = duration
     trajectory = Trajectory(1)
@@ -69,8 +74,13 @@ def rest_to_rest_profile(distance, max_speed, max_acceleration, max_jerk, durati
         raise MotionLawError(f"{_WHERE}: ruckig cannot compute the profile ({result})")
     profile = trajectory.profiles[0][0]
     boundaries = np.concatenate([[0.0], np.cumsum(profile.t)])
-    return (boundaries, np.array(profile.p), np.array(profile.v), np.array(profile.a),
-            np.array(profile.j))
+    return (
+        boundaries,
+        np.array(profile.p),
+        np.array(profile.v),
+        np.array(profile.a),
+        np.array(profile.j),
+    )
 
 
 def shortest_duration(path_length, max_speed, max_acceleration, max_jerk):
@@ -117,22 +127,26 @@ class SCurve(MotionLaw):
 
     def for_path_length(self, path_length):
         """This law bound to a tool path of ``path_length`` m."""
-        return SCurve(self.duration, self.max_speed, self.max_acceleration, self.max_jerk,
-                      path_length)
+        return SCurve(
+            self.duration, self.max_speed, self.max_acceleration, self.max_jerk, path_length
+        )
 
     def _bind(self):
         L = self.path_length
-        self.min_duration = shortest_duration(L, self.max_speed, self.max_acceleration,
-                                              self.max_jerk)
+        self.min_duration = shortest_duration(
+            L, self.max_speed, self.max_acceleration, self.max_jerk
+        )
         if self.duration < self.min_duration * (1.0 - 1e-12):
             shortest = math.ceil(self.min_duration * 1e4) / 1e4
             raise MotionLawError(
                 f"{_WHERE}.duration: {self.duration:g} s is too short: the tool path is "
                 f"{L:.4g} m long, and with max_speed {self.max_speed:g} m/s, max_acceleration "
                 f"{self.max_acceleration:g} m/s², max_jerk {self.max_jerk:g} m/s³ the shortest "
-                f"possible duration is {shortest:.4f} s")
-        times, p, v, a, j = rest_to_rest_profile(L, self.max_speed, self.max_acceleration,
-                                                 self.max_jerk, self.duration)
+                f"possible duration is {shortest:.4f} s"
+            )
+        times, p, v, a, j = rest_to_rest_profile(
+            L, self.max_speed, self.max_acceleration, self.max_jerk, self.duration
+        )
         # ruckig meets T to round-off; the law's phases are scaled onto [0, T] exactly.
         self._times = times * (self.duration / times[-1])
         self._p, self._v, self._a, self._j = p / L, v / L, a / L, j / L
@@ -145,8 +159,9 @@ class SCurve(MotionLaw):
 
     def _evaluate(self, t):
         if self.path_length is None:
-            raise MotionLawError(f"{_WHERE}: the law needs the tool-path length; "
-                                 "bind it with for_path_length(L)")
+            raise MotionLawError(
+                f"{_WHERE}: the law needs the tool-path length; bind it with for_path_length(L)"
+            )
         k = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, self._j.size - 1)
         d = t - self._times[k]
         j = self._j[k]
@@ -160,5 +175,7 @@ class SCurve(MotionLaw):
         return np.vstack([s, v, a, j])
 
     def describe(self):
-        return (f"s_curve (≤ {self.max_speed:g} m/s, {self.max_acceleration:g} m/s², "
-                f"{self.max_jerk:g} m/s³)")
+        return (
+            f"s_curve (≤ {self.max_speed:g} m/s, {self.max_acceleration:g} m/s², "
+            f"{self.max_jerk:g} m/s³)"
+        )

@@ -17,6 +17,7 @@ from drakerelax.motion.base import MotionLaw, check_duration
 class TrapezoidalSpec:
     """``motion_law.trapezoidal``: duration (s), acceleration phase as a fraction of T,
     number of spline nodes."""
+
     duration: float = 0.0
     accel_fraction: float = 0.2
     nodes: int = 11
@@ -25,6 +26,7 @@ class TrapezoidalSpec:
 @dataclass
 class NodesSpec:
     """``motion_law.nodes``: duration (s) and the s values at uniform times, ends included."""
+
     duration: float = 0.0
     values: list[float] = field(default_factory=list)
 
@@ -97,18 +99,19 @@ class Trapezoidal(SplineLaw):
         where = "motion_law.trapezoidal"
         duration = check_duration(duration, where)
         if not 0.0 < accel_fraction <= 0.5:
-            raise MotionLawError(f"{where}.accel_fraction: must be in (0, 0.5], "
-                                 f"got {accel_fraction}")
+            raise MotionLawError(
+                f"{where}.accel_fraction: must be in (0, 0.5], got {accel_fraction}"
+            )
         if int(nodes) != nodes or nodes < 3:
             raise MotionLawError(f"{where}.nodes: must be an integer ≥ 3, got {nodes}")
         self.accel_fraction = float(accel_fraction)
         times = np.linspace(0.0, duration, int(nodes))
-        super().__init__(duration, trapezoidal_profile(times, duration, accel_fraction),
-                         where=where)
+        super().__init__(
+            duration, trapezoidal_profile(times, duration, accel_fraction), where=where
+        )
 
     def describe(self):
-        return (f"trapezoidal ({100 * self.accel_fraction:g} % accel, "
-                f"{self.values.size} nodes)")
+        return f"trapezoidal ({100 * self.accel_fraction:g} % accel, {self.values.size} nodes)"
 
 
 def nodes_from(law, count):

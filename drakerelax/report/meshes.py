@@ -20,8 +20,7 @@ def tube_mesh(points, radius, segments=8):
         normal = normal - np.dot(normal, t) * t  # carried along, so the tube never twists
         normal /= np.linalg.norm(normal)
         binormal = np.cross(t, normal)
-        rings.append(p + radius * (np.cos(phi)[:, None] * normal + np.sin(phi)[:, None]
-                                   * binormal))
+        rings.append(p + radius * (np.cos(phi)[:, None] * normal + np.sin(phi)[:, None] * binormal))
     vertices = np.vstack(rings)
     faces = []
     for k in range(len(points) - 1):

@@ -97,14 +97,18 @@ _SCRIPT = """
 
 def _page(result, scenario, scene, roles, plots, elapsed_s):
     import drakerelax
+
     title = f"drakerelax report — {result.scenario.name}"
     legend = "".join(
         f'<span class="swatch" style="background:{_css_colour(colour)}"></span>{html.escape(text)}'
-        for colour, text in _legend(roles, result.initial_trajectory is not None))
+        for colour, text in _legend(roles, result.initial_trajectory is not None)
+    )
     figures = "\n".join(
         f'<figure id="plot-{key}"><img alt="{html.escape(caption)}" '
         f'src="data:image/png;base64,{data}"><figcaption>{html.escape(caption)}'
-        f"</figcaption></figure>" for key, caption, data in plots)
+        f"</figcaption></figure>"
+        for key, caption, data in plots
+    )
     drake_version = _package_version("drake")
     return f"""<!DOCTYPE html>
 <html lang="en">
@@ -178,6 +182,7 @@ def _legend(roles, with_ghost):
 
 def _package_version(name):
     from importlib import metadata
+
     try:
         return metadata.version(name)
     except metadata.PackageNotFoundError:
@@ -194,41 +199,61 @@ def _summary_rows(result, scenario):
     kinds = {}
     for volume in scenario.volumes:
         kinds[volume.kind] = kinds.get(volume.kind, 0) + 1
-    law = (f"{result.initial_motion_law.describe()} → {result.motion_law.describe()} "
-           "(optimised)" if result.motion_law_history and result.initial_motion_law
-           else result.motion_law.describe() if result.motion_law else "")
+    law = (
+        f"{result.initial_motion_law.describe()} → {result.motion_law.describe()} (optimised)"
+        if result.motion_law_history and result.initial_motion_law
+        else result.motion_law.describe()
+        if result.motion_law
+        else ""
+    )
     rows = [
         ("scenario", result.scenario.name),
-        ("robot", f"{robot.model} (tool frame {robot.tool_frame.name()}, "
-                  f"{robot.num_positions} joints)"),
-        ("path", f"{len(scenario.volumes)} via-volumes: "
-                 + ", ".join(f"{n} × {k}" for k, n in kinds.items())),
+        (
+            "robot",
+            f"{robot.model} (tool frame {robot.tool_frame.name()}, {robot.num_positions} joints)",
+        ),
+        (
+            "path",
+            f"{len(scenario.volumes)} via-volumes: "
+            + ", ".join(f"{n} × {k}" for k, n in kinds.items()),
+        ),
         ("motion law", law),
         ("duration", f"{result.duration_s:g} s at {result.sample_rate_hz:g} Hz"),
         ("cost", f"{result.cost_name} ({result.units})"),
         ("cost before", f"{result.initial_cost:.4g} {result.units}"),
         ("cost after", f"{result.cost:.4g} {result.units}"),
-        ("reduction", f"{result.reduction:.2f}× "
-                      f"({100 * (1 - result.cost / result.initial_cost):.1f} % lower)"
-         if result.initial_cost > 0 else "–"),
+        (
+            "reduction",
+            f"{result.reduction:.2f}× ({100 * (1 - result.cost / result.initial_cost):.1f} % lower)"
+            if result.initial_cost > 0
+            else "–",
+        ),
         ("sweeps", f"{result.iterations} (stopped by {result.stopped_by})"),
         ("evaluations", f"{result.evaluations} ({result.ik_solves} IK solves)"),
         ("wall time", f"{result.wall_time_s:.1f} s"),
     ]
     if result.motion_law_history:
-        rows.append(("motion-law search", f"{result.motion_law_history[0]:.4g} → "
-                                          f"{result.motion_law_history[-1]:.4g} {result.units} "
-                                          f"in {len(result.motion_law_history) - 1} sweeps"))
+        rows.append(
+            (
+                "motion-law search",
+                f"{result.motion_law_history[0]:.4g} → "
+                f"{result.motion_law_history[-1]:.4g} {result.units} "
+                f"in {len(result.motion_law_history) - 1} sweeps",
+            )
+        )
     initial = result.initial_feasibility
-    rows.append(("feasible", _feasible_html(result.feasibility)
-                 + (f" (initial path: {_feasible_html(initial)})" if initial is not None
-                    else "")))
+    rows.append(
+        (
+            "feasible",
+            _feasible_html(result.feasibility)
+            + (f" (initial path: {_feasible_html(initial)})" if initial is not None else ""),
+        )
+    )
     margin = _envelope_text(result)
     if margin:
         rows.append(("envelope margin", margin))
     inside = sum(bool(p.inside) for p in result.via_points)
-    rows.append(("via-points inside their volumes",
-                 f"{inside} of {len(result.via_points)}"))
+    rows.append(("via-points inside their volumes", f"{inside} of {len(result.via_points)}"))
     return rows
 
 
@@ -239,20 +264,23 @@ def _envelope_text(result):
     margin = getattr(envelope, "margin", getattr(result, "envelope_margin", None))
     if margin is None:
         return ""
-    text = (f"{float(margin):.3f}" if isinstance(margin, (int, float, np.floating))
-            else str(margin))
+    text = f"{float(margin):.3f}" if isinstance(margin, (int, float, np.floating)) else str(margin)
     minimum = getattr(envelope, "min_duration_s", None)
     if minimum is not None:
-        text += (f" (1.0 touches a limit; the path could be traversed in "
-                 f"{float(minimum):.3g} s at the fastest)")
+        text += (
+            f" (1.0 touches a limit; the path could be traversed in "
+            f"{float(minimum):.3g} s at the fastest)"
+        )
     return html.escape(text)
 
 
 def _feasible_html(feasibility):
     if feasibility.ok:
         return '<span class="ok">yes</span>'
-    return (f'<span class="bad">no</span>, {len(feasibility.violations)} '
-            f'violation{"s" if len(feasibility.violations) != 1 else ""}')
+    return (
+        f'<span class="bad">no</span>, {len(feasibility.violations)} '
+        f"violation{'s' if len(feasibility.violations) != 1 else ''}"
+    )
 
 
 _RAW_HTML_KEYS = {"feasible", "envelope margin"}
@@ -261,8 +289,9 @@ _RAW_HTML_KEYS = {"feasible", "envelope margin"}
 def _summary_table(result, scenario):
     cells = "\n".join(
         f'<tr><th>{html.escape(key)}</th><td data-key="{html.escape(key)}">'
-        f'{value if key in _RAW_HTML_KEYS else html.escape(str(value))}</td></tr>'
-        for key, value in _summary_rows(result, scenario))
+        f"{value if key in _RAW_HTML_KEYS else html.escape(str(value))}</td></tr>"
+        for key, value in _summary_rows(result, scenario)
+    )
     return f'<table class="summary">\n{cells}\n</table>'
 
 
@@ -286,7 +315,11 @@ def _via_point_table(result, scenario):
             f'<td class="num">{point.time:.3f}</td>'
             f'<td class="num deviation-mm">{1e3 * point.deviation_m:.2f}</td>'
             f'<td class="num deviation-deg">{math.degrees(point.deviation_rad):.3f}</td>'
-            f'<td>{"yes" if point.inside else "NO"}</td></tr>')
-    return ('<table class="via-points">\n<tr><th>#</th><th>volume</th><th>time (s)</th>'
-            '<th>deviation (mm)</th><th>approach-axis deviation (°)</th><th>inside</th></tr>\n'
-            + "\n".join(rows) + "\n</table>")
+            f"<td>{'yes' if point.inside else 'NO'}</td></tr>"
+        )
+    return (
+        '<table class="via-points">\n<tr><th>#</th><th>volume</th><th>time (s)</th>'
+        "<th>deviation (mm)</th><th>approach-axis deviation (°)</th><th>inside</th></tr>\n"
+        + "\n".join(rows)
+        + "\n</table>"
+    )

@@ -28,25 +28,45 @@ def figures(result, scenario=None):
 
 def _plots(result, scenario):
     samples = result.trajectory.sample(result.sample_rate_hz)
-    initial = (result.initial_trajectory.sample(result.sample_rate_hz)
-               if result.initial_trajectory is not None else None)
+    initial = (
+        result.initial_trajectory.sample(result.sample_rate_hz)
+        if result.initial_trajectory is not None
+        else None
+    )
     return [
-        ("cost", "Cost after each sweep of the rubber band (cf. the paper's Fig. 6)"
-                 + ("; right: the motion-law search on the initial path (case B)"
-                    if result.motion_law_history else ""), _cost_figure(result)),
-        ("motion-law", "Motion law: normalised arc length s(t) and velocity profile ṡ(t) "
-                       "(cf. the paper's Fig. 5)"
-                       + ("; before and after its optimisation" if _law_changed(result)
-                          else ""), _motion_law_figure(result)),
-        ("jerk", "Joint jerk over time, initial and optimised trajectory",
-         _jerk_figure(result, samples, initial)),
-        ("limits", "Joint velocity and acceleration as a fraction of their limits",
-         _limits_figure(result, scenario, samples, initial)),
+        (
+            "cost",
+            "Cost after each sweep of the rubber band (cf. the paper's Fig. 6)"
+            + (
+                "; right: the motion-law search on the initial path (case B)"
+                if result.motion_law_history
+                else ""
+            ),
+            _cost_figure(result),
+        ),
+        (
+            "motion-law",
+            "Motion law: normalised arc length s(t) and velocity profile ṡ(t) "
+            "(cf. the paper's Fig. 5)"
+            + ("; before and after its optimisation" if _law_changed(result) else ""),
+            _motion_law_figure(result),
+        ),
+        (
+            "jerk",
+            "Joint jerk over time, initial and optimised trajectory",
+            _jerk_figure(result, samples, initial),
+        ),
+        (
+            "limits",
+            "Joint velocity and acceleration as a fraction of their limits",
+            _limits_figure(result, scenario, samples, initial),
+        ),
     ]
 
 
 def _figure(width, height):
     from matplotlib.figure import Figure
+
     return Figure(figsize=(width, height), dpi=100, layout="constrained")
 
 
@@ -57,8 +77,11 @@ def _png(figure):
 
 
 def _law_changed(result):
-    return (result.initial_motion_law is not None and result.motion_law is not None
-            and result.initial_motion_law is not result.motion_law)
+    return (
+        result.initial_motion_law is not None
+        and result.motion_law is not None
+        and result.initial_motion_law is not result.motion_law
+    )
 
 
 def _cost_figure(result):
@@ -66,16 +89,21 @@ def _cost_figure(result):
     axes = figure.subplots(1, 2 if result.motion_law_history else 1, squeeze=False)[0]
     sweeps = np.arange(len(result.history))
     axes[0].plot(sweeps, result.history, "o-", color="tab:green")
-    axes[0].set(xlabel="sweep", ylabel=f"{result.cost_name} ({result.units})",
-                title=f"relaxed path: {result.initial_cost:.4g} → {result.cost:.4g}")
+    axes[0].set(
+        xlabel="sweep",
+        ylabel=f"{result.cost_name} ({result.units})",
+        title=f"relaxed path: {result.initial_cost:.4g} → {result.cost:.4g}",
+    )
     axes[0].set_ylim(0, 1.08 * max(result.history))
     axes[0].grid(alpha=0.3)
     if result.motion_law_history:
         history = result.motion_law_history
-        axes[1].plot(np.arange(len(history)), history, "o-", color="tab:purple",
-                     markersize=3)
-        axes[1].set(xlabel="sweep", ylabel=f"{result.cost_name} ({result.units})",
-                    title=f"motion-law search: {history[0]:.4g} → {history[-1]:.4g}")
+        axes[1].plot(np.arange(len(history)), history, "o-", color="tab:purple", markersize=3)
+        axes[1].set(
+            xlabel="sweep",
+            ylabel=f"{result.cost_name} ({result.units})",
+            title=f"motion-law search: {history[0]:.4g} → {history[-1]:.4g}",
+        )
         axes[1].set_ylim(0, 1.08 * max(history))
         axes[1].grid(alpha=0.3)
     return figure
@@ -85,8 +113,9 @@ def _motion_law_figure(result):
     figure = _figure(10, 3.6)
     ax_s, ax_v = figure.subplots(1, 2)
     t = np.linspace(0.0, result.duration_s, 801)
-    laws = [("optimised law" if _law_changed(result) else "law", result.motion_law,
-             "tab:blue", "-")]
+    laws = [
+        ("optimised law" if _law_changed(result) else "law", result.motion_law, "tab:blue", "-")
+    ]
     if _law_changed(result):
         laws.insert(0, ("initial law", result.initial_motion_law, "tab:gray", "--"))
     for label, law, colour, style in laws:
@@ -100,9 +129,9 @@ def _motion_law_figure(result):
     ax_v.set(xlabel="t (s)", ylabel="ṡ (1/s)", title="velocity profile ṡ(t)")
     length = getattr(result.trajectory, "path_length", None)
     if length:
-        ax_v.secondary_yaxis("right", functions=(lambda x: x * length,
-                                                 lambda y: y / length)).set_ylabel(
-            f"tool speed (m/s), path {length:.3f} m")
+        ax_v.secondary_yaxis(
+            "right", functions=(lambda x: x * length, lambda y: y / length)
+        ).set_ylabel(f"tool speed (m/s), path {length:.3f} m")
     for axes in (ax_s, ax_v):
         axes.grid(alpha=0.3)
     ax_s.legend(fontsize=8, loc="upper left")
@@ -118,8 +147,7 @@ def _jerk_figure(result, samples, initial):
     for j in range(n):
         ax = axes[j]
         if initial is not None:
-            ax.plot(initial.t, initial.qddd[:, j], color="tab:gray", lw=0.9,
-                    label="initial")
+            ax.plot(initial.t, initial.qddd[:, j], color="tab:gray", lw=0.9, label="initial")
         ax.plot(samples.t, samples.qddd[:, j], color="tab:red", lw=0.9, label="optimised")
         ax.set_title(samples.joint_names[j], fontsize=9)
         ax.grid(alpha=0.3)
@@ -142,8 +170,9 @@ def _limits_figure(result, scenario, samples, initial):
     axes = figure.subplots(2, 1, sharex=True)
     colours = [f"C{j}" for j in range(samples.q.shape[1])]
     for ax, kind, attribute, limits in (
-            (axes[0], "velocity", "qd", robot.velocity_limits),
-            (axes[1], "acceleration", "qdd", robot.acceleration_limits)):
+        (axes[0], "velocity", "qd", robot.velocity_limits),
+        (axes[1], "acceleration", "qdd", robot.acceleration_limits),
+    ):
         limits = np.asarray(limits, float)
         known = np.isfinite(limits) & (limits > 0)
         scale = np.where(known, limits, 1.0)
@@ -155,15 +184,24 @@ def _limits_figure(result, scenario, samples, initial):
             worst = max(worst, float(ratio.max()))
             ax.plot(samples.t, ratio, color=colours[j], lw=1.1, label=name)
             if initial is not None:
-                ax.plot(initial.t, np.abs(getattr(initial, attribute)[:, j]) / scale[j],
-                        color=colours[j], lw=0.7, ls=":", alpha=0.7)
+                ax.plot(
+                    initial.t,
+                    np.abs(getattr(initial, attribute)[:, j]) / scale[j],
+                    color=colours[j],
+                    lw=0.7,
+                    ls=":",
+                    alpha=0.7,
+                )
         ax.axhline(1.0, color="black", lw=1.2, ls="--")
         ax.text(0.0, 1.0, " limit", va="bottom", fontsize=8)
         ax.set_ylabel(f"|{kind}| / limit")
         missing = [n for n, k in zip(samples.joint_names, known) if not k]
         note = f"; no limit for {', '.join(missing)}" if missing else ""
-        ax.set_title(f"{kind}: optimised (solid), initial (dotted); "
-                     f"peak {100 * worst:.0f} % of its limit{note}", fontsize=10)
+        ax.set_title(
+            f"{kind}: optimised (solid), initial (dotted); "
+            f"peak {100 * worst:.0f} % of its limit{note}",
+            fontsize=10,
+        )
         ax.set_ylim(0.0, max(1.1, 1.05 * worst))
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, ncol=min(6, samples.q.shape[1]), loc="upper right")
@@ -183,15 +221,23 @@ def phase_plane_figure(envelope, motion_laws):
     figure = _figure(9, 4)
     axes = figure.subplots()
     sigma = envelope.gridpoints
-    axes.fill_between(sigma, envelope.sd_max, color="tab:green", alpha=0.15,
-                      label="admissible (below ṡ*)")
-    axes.plot(sigma, envelope.sd_max, color="tab:green",
-              label=f"ṡ*(σ), time-optimal: {envelope.min_duration_s:.2f} s")
+    axes.fill_between(
+        sigma, envelope.sd_max, color="tab:green", alpha=0.15, label="admissible (below ṡ*)"
+    )
+    axes.plot(
+        sigma,
+        envelope.sd_max,
+        color="tab:green",
+        label=f"ṡ*(σ), time-optimal: {envelope.min_duration_s:.2f} s",
+    )
     for label, law in motion_laws.items():
         t = law.time_at(sigma)
         axes.plot(sigma, law.evaluate(t)[1], label=f"{label} (T = {law.duration:g} s)")
-    axes.set(xlabel="normalised arc length σ", ylabel="path velocity ṡ (1/s)",
-             title="phase plane of the path")
+    axes.set(
+        xlabel="normalised arc length σ",
+        ylabel="path velocity ṡ (1/s)",
+        title="phase plane of the path",
+    )
     axes.set_ylim(0, 1.1 * max(float(np.max(envelope.sd_max)), 1e-9))
     axes.grid(alpha=0.3)
     axes.legend(loc="upper right", fontsize=8)

@@ -44,6 +44,7 @@ COLOURS = {
 def new_meshcat():
     """A Meshcat server on localhost, on a free port the OS picks (never a taken one)."""
     from pydrake.geometry import Meshcat, MeshcatParams
+
     params = MeshcatParams()
     params.host = "localhost"
     params.port = 0
@@ -98,6 +99,7 @@ def _robot_diagram(scenario, prefixes):
     """A RobotDiagramBuilder holding one copy of the scenario's robot per prefix, each
     welded like the scenario's robot; returns (builder, instances)."""
     from pydrake.planning import RobotDiagramBuilder
+
     robot = scenario.robot
     builder = RobotDiagramBuilder(time_step=0.0)
     plant = builder.plant()
@@ -105,8 +107,9 @@ def _robot_diagram(scenario, prefixes):
     instances = []
     for prefix in prefixes:
         added = add_model(plant, robot.model, prefix)
-        base = next(plant.GetFrameByName(base_name, i) for i in added
-                    if plant.HasFrameNamed(base_name, i))
+        base = next(
+            plant.GetFrameByName(base_name, i) for i in added if plant.HasFrameNamed(base_name, i)
+        )
         plant.WeldFrames(plant.world_frame(), base, X_WB)
         instances.append(added)
     plant.Finalize()
@@ -116,6 +119,7 @@ def _robot_diagram(scenario, prefixes):
 def _animate_robots(meshcat, result, scenario):
     """Record the optimised trajectory and, on the ghost, the initial one."""
     from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
+
     trajectories = [("optimised", result.trajectory)]
     if result.initial_trajectory is not None:
         trajectories.append(("initial", result.initial_trajectory))
@@ -130,8 +134,7 @@ def _animate_robots(meshcat, result, scenario):
     context = diagram.CreateDefaultContext()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     # Each robot copy is one model instance with all its joints (a URDF is one).
-    times = np.arange(int(math.floor(result.duration_s * ANIMATION_FPS + 1e-9)) + 1) \
-        / ANIMATION_FPS
+    times = np.arange(int(math.floor(result.duration_s * ANIMATION_FPS + 1e-9)) + 1) / ANIMATION_FPS
     if times[-1] < result.duration_s - 1e-9:
         times = np.append(times, result.duration_s)
     positions = [trajectory.positions(times) for _, trajectory in trajectories]
@@ -162,6 +165,7 @@ def _scene_scale(result, scenario):
 
 def _rgba(key):
     from pydrake.geometry import Rgba
+
     return Rgba(*COLOURS[key])
 
 
@@ -169,6 +173,7 @@ def draw_volumes(meshcat, volumes, scale):
     """Draw each volume's own glyphs; return the colour roles drawn (for the legend)."""
     from pydrake.geometry import Sphere
     from pydrake.math import RigidTransform
+
     targets, roles = [], set()
     for i, volume in enumerate(volumes):
         path = f"/volumes/{i:03d}_{volume.kind}"
@@ -201,6 +206,7 @@ def _unique_points(points, tol=1e-9):
 def _draw_paths(meshcat, result, scenario, scale):
     from pydrake.geometry import Sphere
     from pydrake.math import RigidTransform
+
     robot = scenario.robot
     entries = [("optimised", result.trajectory, result.via_points)]
     if result.initial_trajectory is not None:
@@ -211,8 +217,7 @@ def _draw_paths(meshcat, result, scenario, scale):
         meshcat.SetLine(f"/paths/{name}/line", p.T, 3.0, _rgba(f"{name}_path"))
         # WebGL draws lines one pixel wide whatever the width asked: a thin tube as well.
         vertices, faces = tube_mesh(p, radius=0.04 * scale)
-        meshcat.SetTriangleMesh(f"/paths/{name}/tube", vertices.T, faces.T,
-                                _rgba(f"{name}_path"))
+        meshcat.SetTriangleMesh(f"/paths/{name}/tube", vertices.T, faces.T, _rgba(f"{name}_path"))
         for point in points or []:
             key = f"/paths/{name}_via_points/{point.index:03d}"
             meshcat.SetObject(key, Sphere(0.12 * scale), _rgba(f"{name}_point"))
@@ -223,11 +228,14 @@ def _set_camera(meshcat, result, scenario):
     """Look at the whole workcell: every body origin over the motion and the tool path."""
     robot = scenario.robot
     t = np.linspace(0.0, result.duration_s, 7)
-    points = [robot.tool_positions(result.trajectory.positions(
-        np.linspace(0.0, result.duration_s, 50)))]
+    points = [
+        robot.tool_positions(result.trajectory.positions(np.linspace(0.0, result.duration_s, 50)))
+    ]
     context = robot.plant.CreateDefaultContext()
-    bodies = [robot.plant.get_body(index) for index in robot.plant.GetBodyIndices(
-        robot.tool_frame.body().model_instance())]
+    bodies = [
+        robot.plant.get_body(index)
+        for index in robot.plant.GetBodyIndices(robot.tool_frame.body().model_instance())
+    ]
     for q in result.trajectory.positions(t):
         robot.plant.SetPositions(context, q)
         points.append([body.EvalPoseInWorld(context).translation() for body in bodies])
@@ -247,5 +255,7 @@ def scene_iframe(result, scenario=None, height=600):
     scene = scene_html(result, scenario_of(result, scenario))
     # In a <div>: IPython warns about bare <iframe> HTML (it suggests its IFrame, which
     # needs a URL; this scene has none, it is the document itself).
-    return (f'<div><iframe style="width: 100%; height: {int(height)}px; border: 0" '
-            f'srcdoc="{html.escape(scene, quote=True)}"></iframe></div>')
+    return (
+        f'<div><iframe style="width: 100%; height: {int(height)}px; border: 0" '
+        f'srcdoc="{html.escape(scene, quote=True)}"></iframe></div>'
+    )

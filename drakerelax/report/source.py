@@ -7,9 +7,13 @@ def scenario_of(result, scenario=None):
     """``scenario``, or the one the result keeps, checked against the result."""
     scenario = scenario if scenario is not None else getattr(result, "scenario", None)
     if scenario is None:
-        raise DrakeRelaxError("report: the result does not keep its scenario; pass "
-                              "write_report(result, path, scenario=...)")
+        raise DrakeRelaxError(
+            "report: the result does not keep its scenario; pass "
+            "write_report(result, path, scenario=...)"
+        )
     if len(scenario.volumes) != len(result.via_points):
-        raise DrakeRelaxError(f"report: the scenario has {len(scenario.volumes)} via-volumes "
-                              f"but the result {len(result.via_points)} via-points")
+        raise DrakeRelaxError(
+            f"report: the scenario has {len(scenario.volumes)} via-volumes "
+            f"but the result {len(result.via_points)} via-points"
+        )
     return scenario

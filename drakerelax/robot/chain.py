@@ -47,8 +47,15 @@ def serial_chain(plant, tool_frame):
             axis, letter = joint.translation_axis(), "P"
         else:
             return None
-        chain.append((letter, X_PF.rotation().matrix(), X_PF.translation(),
-                      np.asarray(axis, float), joint.position_start()))
+        chain.append(
+            (
+                letter,
+                X_PF.rotation().matrix(),
+                X_PF.translation(),
+                np.asarray(axis, float),
+                joint.position_start(),
+            )
+        )
         X_MC = X_CM.inverse()
         chain.append(("F", X_MC.rotation().matrix(), X_MC.translation(), None, -1))
     X_BG = tool_frame.GetFixedPoseInBodyFrame()

@@ -33,8 +33,9 @@ class Robot:
         Pose of the base frame in the world (identity by default).
     """
 
-    def __init__(self, model, tool_frame, base_frame="base_link", acceleration_limits=None,
-                 X_WB=None):
+    def __init__(
+        self, model, tool_frame, base_frame="base_link", acceleration_limits=None, X_WB=None
+    ):
         #: The model as loaded: a package:// URL or an absolute file path.
         self.model = resolve_model(model)
         #: Name of the frame welded to the world, and its pose there.
@@ -61,15 +62,18 @@ class Robot:
         self.joint_names = self._position_names()
         self.position_lower = np.asarray(self.plant.GetPositionLowerLimits(), float)
         self.position_upper = np.asarray(self.plant.GetPositionUpperLimits(), float)
-        self.velocity_limits = np.minimum(np.abs(self.plant.GetVelocityLowerLimits()),
-                                          np.abs(self.plant.GetVelocityUpperLimits()))
+        self.velocity_limits = np.minimum(
+            np.abs(self.plant.GetVelocityLowerLimits()), np.abs(self.plant.GetVelocityUpperLimits())
+        )
         if acceleration_limits is None:
             self.acceleration_limits = np.minimum(
                 np.abs(self.plant.GetAccelerationLowerLimits()),
-                np.abs(self.plant.GetAccelerationUpperLimits()))
+                np.abs(self.plant.GetAccelerationUpperLimits()),
+            )
         else:
             self.acceleration_limits = self.check_joint_vector(
-                "robot.acceleration_limits", acceleration_limits, positive=True)
+                "robot.acceleration_limits", acceleration_limits, positive=True
+            )
         #: rad/s³ (m/s³), for jerk-limited joint moves; none (inf) unless the scenario gives them.
         self.jerk_limits = np.full(self.num_positions, np.inf)
         self._chain = serial_chain(self.plant, self.tool_frame)
@@ -81,12 +85,14 @@ class Robot:
                 return self.plant.GetFrameByName(name, instance)
         if self.plant.HasFrameNamed(name):
             return self.plant.GetFrameByName(name)
-        raise ModelError(f"{key}: unknown frame '{name}'; the model has: "
-                         f"{', '.join(self.frame_names())}")
+        raise ModelError(
+            f"{key}: unknown frame '{name}'; the model has: {', '.join(self.frame_names())}"
+        )
 
     def frame_names(self):
         """Names of all frames of the model (without Drake's internal ``__model__`` frames)."""
         from pydrake.multibody.tree import FrameIndex
+
         names = []
         for i in range(self.plant.num_frames()):
             frame = self.plant.get_frame(FrameIndex(i))
@@ -111,14 +117,18 @@ class Robot:
         except (TypeError, ValueError):
             raise ModelError(f"{key}: expected {self.num_positions} numbers") from None
         if values.size != self.num_positions:
-            raise ModelError(f"{key}: expected {self.num_positions} values (one per joint: "
-                             f"{', '.join(self.joint_names)}), got {values.size}")
+            raise ModelError(
+                f"{key}: expected {self.num_positions} values (one per joint: "
+                f"{', '.join(self.joint_names)}), got {values.size}"
+            )
         if not np.all(np.isfinite(values)):
             raise ModelError(f"{key}: values must be finite")
         if positive and np.any(values <= 0):
             bad = int(np.flatnonzero(values <= 0)[0])
-            raise ModelError(f"{key}: value for joint {self.joint_names[bad]} must be "
-                             f"positive, got {values[bad]:g}")
+            raise ModelError(
+                f"{key}: value for joint {self.joint_names[bad]} must be "
+                f"positive, got {values[bad]:g}"
+            )
         return values
 
     # -- kinematics -------------------------------------------------------------------
@@ -142,8 +152,10 @@ class Robot:
         Q = np.atleast_2d(np.asarray(Q, float))
         if self._chain is None:  # not a serial chain: ask the plant, one at a time
             poses = [self.tool_pose(q) for q in Q]
-            return (np.array([X.rotation().matrix() for X in poses]),
-                    np.array([X.translation() for X in poses]))
+            return (
+                np.array([X.rotation().matrix() for X in poses]),
+                np.array([X.translation() for X in poses]),
+            )
         return chain_poses(self._chain, Q)
 
     def tool_positions(self, Q):
@@ -152,4 +164,6 @@ class Robot:
 
     def within_position_limits(self, q, tol=0.0):
         q = np.asarray(q, float)
-        return bool(np.all(q >= self.position_lower - tol) and np.all(q <= self.position_upper + tol))
+        return bool(
+            np.all(q >= self.position_lower - tol) and np.all(q <= self.position_upper + tol)
+        )

@@ -23,8 +23,10 @@ def _one_of(spec, where):
     chosen = [f.name for f in dataclasses.fields(spec) if getattr(spec, f.name) is not None]
     if len(chosen) != 1:
         names = ", ".join(f.name for f in dataclasses.fields(spec))
-        raise ScenarioError(f"{where}: set exactly one of {names}"
-                            + (f" (got {', '.join(chosen)})" if chosen else ""))
+        raise ScenarioError(
+            f"{where}: set exactly one of {names}"
+            + (f" (got {', '.join(chosen)})" if chosen else "")
+        )
     return chosen[0], getattr(spec, chosen[0])
 
 
@@ -57,17 +59,20 @@ def build_robot(spec, base_dir):
         raise ScenarioError("robot.model: missing (a file path or package:// URL)")
     if not r.tool_frame:
         raise ScenarioError("robot.tool_frame: missing")
-    X_WB = RigidTransform(RollPitchYaw(np.radians(_vec3(r.base_rpy_deg, "robot.base_rpy_deg"))),
-                          _vec3(r.base_position, "robot.base_position"))
+    X_WB = RigidTransform(
+        RollPitchYaw(np.radians(_vec3(r.base_rpy_deg, "robot.base_rpy_deg"))),
+        _vec3(r.base_position, "robot.base_position"),
+    )
     try:
-        robot = Robot(resolve_model(r.model, base_dir), r.tool_frame, r.base_frame,
-                      X_WB=X_WB)
+        robot = Robot(resolve_model(r.model, base_dir), r.tool_frame, r.base_frame, X_WB=X_WB)
         if r.acceleration_limits is not None:
             robot.acceleration_limits = robot.check_joint_vector(
-                "robot.acceleration_limits", r.acceleration_limits, positive=True)
+                "robot.acceleration_limits", r.acceleration_limits, positive=True
+            )
         if r.jerk_limits is not None:
-            robot.jerk_limits = robot.check_joint_vector("robot.jerk_limits", r.jerk_limits,
-                                                         positive=True)
+            robot.jerk_limits = robot.check_joint_vector(
+                "robot.jerk_limits", r.jerk_limits, positive=True
+            )
         q_seed = robot.check_joint_vector("robot.q_seed", r.q_seed)
     except DrakeRelaxError as error:
         raise ScenarioError(str(error)) from None
@@ -118,8 +123,7 @@ class Scenario:
         self.spec = spec
         self.name = spec.name
         if spec.cost not in COSTS:
-            raise ScenarioError(f"cost: unknown cost '{spec.cost}' (known: "
-                                f"{', '.join(COSTS)})")
+            raise ScenarioError(f"cost: unknown cost '{spec.cost}' (known: {', '.join(COSTS)})")
         if not spec.sample_rate_hz > 0:
             raise ScenarioError(f"sample_rate_hz: must be positive, got {spec.sample_rate_hz}")
         self._check_optimizer(spec.optimizer)
@@ -133,8 +137,18 @@ class Scenario:
         self.home = build_home(spec, self.robot)
 
     @classmethod
-    def from_parts(cls, robot, q_seed, volumes, motion_law, name="scenario",
-                   cost="max_joint_jerk", sample_rate_hz=250.0, optimizer=None, home=None):
+    def from_parts(
+        cls,
+        robot,
+        q_seed,
+        volumes,
+        motion_law,
+        name="scenario",
+        cost="max_joint_jerk",
+        sample_rate_hz=250.0,
+        optimizer=None,
+        home=None,
+    ):
         """A scenario built in Python rather than read from YAML.
 
         Parameters

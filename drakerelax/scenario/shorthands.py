@@ -36,11 +36,18 @@ def cone_arc_volumes(arc, where="cone_arc"):
         # Rodrigues for a vector ⟂ axis: cos·v + sin·(axis × v).
         direction = math.cos(angle) * zero + math.sin(angle) * np.cross(axis, zero)
         nominal = center + arc.radius * direction
-        entries.append(PathEntry(truncated_cone=TruncatedConeSpec(
-            apex=[float(v) for v in center], nominal=[float(v) for v in nominal],
-            distance_tolerance=arc.distance_tolerance,
-            angle_tolerance_deg=arc.angle_tolerance_deg, x_hint=x_hint,
-            roll_tolerance_deg=arc.roll_tolerance_deg)))
+        entries.append(
+            PathEntry(
+                truncated_cone=TruncatedConeSpec(
+                    apex=[float(v) for v in center],
+                    nominal=[float(v) for v in nominal],
+                    distance_tolerance=arc.distance_tolerance,
+                    angle_tolerance_deg=arc.angle_tolerance_deg,
+                    x_hint=x_hint,
+                    roll_tolerance_deg=arc.roll_tolerance_deg,
+                )
+            )
+        )
     return entries
 
 

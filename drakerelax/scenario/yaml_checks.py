@@ -37,8 +37,9 @@ def _check_node(tp, node, where):
         fields = {f.name: f for f in dataclasses.fields(tp)}
         for key in node:
             if key not in fields:
-                raise ScenarioError(f"{_join(where, key)}: unknown key (known: "
-                                    f"{', '.join(fields)})")
+                raise ScenarioError(
+                    f"{_join(where, key)}: unknown key (known: {', '.join(fields)})"
+                )
         hints = typing.get_type_hints(tp)
         for key, value in node.items():
             _check_node(hints[key], value, _join(where, key))

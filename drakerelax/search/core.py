@@ -51,8 +51,9 @@ class Run:
     stopped_by : StopReason
     """
 
-    def __init__(self, start, deadline=None, require_feasible=True, on_iteration=None,
-                 on_evaluation=None):
+    def __init__(
+        self, start, deadline=None, require_feasible=True, on_iteration=None, on_evaluation=None
+    ):
         self.best = start
         self.history = [start.cost]
         self.deadline = deadline

@@ -30,21 +30,32 @@ def method_settings(method, optimizer, overrides):
     """The settings of ``method``: the scenario's ``optimizer`` values, then the
     non-None ``overrides``; an override the method does not know is an error."""
     if method not in METHODS:
-        raise DrakeRelaxError(f"optimizer.method: unknown method '{method}' (known: "
-                              f"{', '.join(METHODS)})")
+        raise DrakeRelaxError(
+            f"optimizer.method: unknown method '{method}' (known: {', '.join(METHODS)})"
+        )
     settings_type = METHODS[method][1]
     names = [f.name for f in dataclasses.fields(settings_type)]
     unknown = sorted(set(overrides) - set(names) - {"min_step"})
     if unknown:
-        raise DrakeRelaxError(f"optimize: unknown setting '{unknown[0]}' for method "
-                              f"'{method}' (known: {', '.join(names)})")
+        raise DrakeRelaxError(
+            f"optimize: unknown setting '{unknown[0]}' for method "
+            f"'{method}' (known: {', '.join(names)})"
+        )
     values = {name: getattr(optimizer, name) for name in names if hasattr(optimizer, name)}
     values.update({k: v for k, v in overrides.items() if v is not None and k in names})
     return settings_type(**values)
 
 
-def optimize(scenario, method=None, *, iterations=None, time_budget_s=None, callback=None,
-             progress=None, **settings):
+def optimize(
+    scenario,
+    method=None,
+    *,
+    iterations=None,
+    time_budget_s=None,
+    callback=None,
+    progress=None,
+    **settings,
+):
     """Relax the path of a scenario.
 
     Parameters
@@ -87,24 +98,32 @@ def optimize(scenario, method=None, *, iterations=None, time_budget_s=None, call
     started = time.perf_counter()
     deadline = started + budget if budget else None
 
-    evaluator = Evaluator(scenario.robot, scenario.volumes, scenario.motion_law,
-                          scenario.cost, scenario.sample_rate_hz, scenario.q_seed)
+    evaluator = Evaluator(
+        scenario.robot,
+        scenario.volumes,
+        scenario.motion_law,
+        scenario.cost,
+        scenario.sample_rate_hz,
+        scenario.q_seed,
+    )
     initial = evaluator.initial()
     initial_law = evaluator.motion_law  # an s_curve law is bound to the nominal path now
     law_history = None
     law_interrupted = False
     if optimizer.motion_law is not None:
         m = optimizer.motion_law
-        law_run = law_search(evaluator, initial, m.nodes, m.iterations, m.initial_step,
-                             min_step, deadline)
+        law_run = law_search(
+            evaluator, initial, m.nodes, m.iterations, m.initial_step, min_step, deadline
+        )
         law_history = law_run.history
         law_interrupted = law_run.stopped_by is StopReason.INTERRUPTED
         evaluator.motion_law = law_run.best.trajectory.motion_law
         initial = law_run.best  # case B relaxes the path under the optimised law
 
     def record(run, envelopes=False):
-        return _result(scenario, method, evaluator, initial, initial_law, run, started,
-                       law_history, envelopes)
+        return _result(
+            scenario, method, evaluator, initial, initial_law, run, started, law_history, envelopes
+        )
 
     def on_iteration(run):
         if progress:
@@ -128,23 +147,37 @@ def _envelope(robot, trajectory):
         return None
 
 
-def _result(scenario, method, evaluator, initial, initial_law, run, started, law_history,
-            envelopes):
+def _result(
+    scenario, method, evaluator, initial, initial_law, run, started, law_history, envelopes
+):
     """The :class:`Result` of a run; with ``envelopes``, the speed envelopes of the final
     and the initial path too (≈ 30 ms each, so only for the final result)."""
     robot, volumes, best = scenario.robot, scenario.volumes, run.best
     wall_time_s = time.perf_counter() - started
     return Result(
-        scenario=scenario, method=method, cost_name=scenario.cost_name, units=scenario.units,
-        initial_cost=run.history[0], cost=best.cost, history=list(run.history),
-        iterations=run.iterations, evaluations=evaluator.evaluations,
-        wall_time_s=wall_time_s, trajectory=best.trajectory,
-        via_points=via_points_of(robot, volumes, best), feasibility=best.feasibility,
-        duration_s=best.trajectory.duration, sample_rate_hz=scenario.sample_rate_hz,
-        stopped_by=run.stopped_by, initial_trajectory=initial.trajectory,
+        scenario=scenario,
+        method=method,
+        cost_name=scenario.cost_name,
+        units=scenario.units,
+        initial_cost=run.history[0],
+        cost=best.cost,
+        history=list(run.history),
+        iterations=run.iterations,
+        evaluations=evaluator.evaluations,
+        wall_time_s=wall_time_s,
+        trajectory=best.trajectory,
+        via_points=via_points_of(robot, volumes, best),
+        feasibility=best.feasibility,
+        duration_s=best.trajectory.duration,
+        sample_rate_hz=scenario.sample_rate_hz,
+        stopped_by=run.stopped_by,
+        initial_trajectory=initial.trajectory,
         initial_via_points=via_points_of(robot, volumes, initial),
-        initial_feasibility=initial.feasibility, motion_law=best.trajectory.motion_law,
-        initial_motion_law=initial_law, motion_law_history=law_history,
+        initial_feasibility=initial.feasibility,
+        motion_law=best.trajectory.motion_law,
+        initial_motion_law=initial_law,
+        motion_law_history=law_history,
         ik_solves=evaluator.ik_solves,
         envelope=_envelope(robot, best.trajectory) if envelopes else None,
-        initial_envelope=_envelope(robot, initial.trajectory) if envelopes else None)
+        initial_envelope=_envelope(robot, initial.trajectory) if envelopes else None,
+    )

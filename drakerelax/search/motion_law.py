@@ -14,13 +14,22 @@ from drakerelax.search.core import Run
 class MotionLawSearchSettings:
     """``optimizer.motion_law``: optimise the law's node values (case B: on the initial
     path, before the path is relaxed)."""
+
     nodes: int = 11
     iterations: int = 50
-    initial_step: float = 0.25   #: fraction of the nominal node spacing 1/(nodes−1)
+    initial_step: float = 0.25  #: fraction of the nominal node spacing 1/(nodes−1)
 
 
-def optimize_motion_law(evaluator, base, nodes=11, iterations=50, initial_step=0.25,
-                        min_step=1e-3, deadline=None, on_evaluation=None):
+def optimize_motion_law(
+    evaluator,
+    base,
+    nodes=11,
+    iterations=50,
+    initial_step=0.25,
+    min_step=1e-3,
+    deadline=None,
+    on_evaluation=None,
+):
     """Pattern search on the interior node values of a ``nodes`` law, on a fixed path.
 
     The end values stay 0 and 1 and the law stays at rest at both ends (the spline is
@@ -42,13 +51,15 @@ def optimize_motion_law(evaluator, base, nodes=11, iterations=50, initial_step=0
     history : list of float
         Cost after each sweep, first the starting cost.
     """
-    run = law_search(evaluator, base, nodes, iterations, initial_step, min_step, deadline,
-                     on_evaluation)
+    run = law_search(
+        evaluator, base, nodes, iterations, initial_step, min_step, deadline, on_evaluation
+    )
     return run.best, run.history
 
 
-def law_search(evaluator, base, nodes, iterations, initial_step, min_step, deadline=None,
-               on_evaluation=None):
+def law_search(
+    evaluator, base, nodes, iterations, initial_step, min_step, deadline=None, on_evaluation=None
+):
     """:func:`optimize_motion_law`, returning the finished :class:`Run` (with its stop
     reason)."""
     law = nodes_from(evaluator.motion_law, nodes)

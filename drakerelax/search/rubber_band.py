@@ -25,10 +25,11 @@ from drakerelax.errors import DrakeRelaxError, StopReason
 @dataclass
 class RubberBandSettings:
     """Settings of :func:`rubber_band` (``optimizer.*`` in a scenario)."""
-    iterations: int = 10            #: sweeps over all via-volumes
-    initial_step: float = 0.25      #: fraction of each coordinate's range
-    min_step: float = 1e-3          #: stop when every step is below this fraction
-    repeat_moves: bool = True       #: repeat a kept move while it pays
+
+    iterations: int = 10  #: sweeps over all via-volumes
+    initial_step: float = 0.25  #: fraction of each coordinate's range
+    min_step: float = 1e-3  #: stop when every step is below this fraction
+    repeat_moves: bool = True  #: repeat a kept move while it pays
 
 
 def _move(run, evaluator, volume, i, j, step, repeat):
@@ -82,8 +83,9 @@ def rubber_band(evaluator, start, settings, run):
                 if steps[i][j] < min_step * ranges[i][j] or ranges[i][j] == 0:
                     continue
                 for sign in (+1.0, -1.0):
-                    if _move(run, evaluator, volume, i, j, sign * steps[i][j],
-                             settings.repeat_moves):
+                    if _move(
+                        run, evaluator, volume, i, j, sign * steps[i][j], settings.repeat_moves
+                    ):
                         improved = True
                         break
         run.end_iteration()

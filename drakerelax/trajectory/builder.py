@@ -70,10 +70,13 @@ class JointTrajectory:
         """The same joint path under another motion law (the path does not depend on it,
         as long as the duration, which sets the dense grid, is the same)."""
         if abs(motion_law.duration - self.duration) > 1e-12:
-            raise DrakeRelaxError("motion law: a new law must keep the duration "
-                                  f"{self.duration:g} s, got {motion_law.duration:g} s")
-        return JointTrajectory(self._path, motion_law, self.via_q, self.via_sigma,
-                               self.path_length, self.joint_names)
+            raise DrakeRelaxError(
+                "motion law: a new law must keep the duration "
+                f"{self.duration:g} s, got {motion_law.duration:g} s"
+            )
+        return JointTrajectory(
+            self._path, motion_law, self.via_q, self.via_sigma, self.path_length, self.joint_names
+        )
 
     def path(self, sigma, order=0):
         """The joint path Q̃ (or its ``order``-th derivative) at arc lengths ``sigma``."""
@@ -87,16 +90,24 @@ class JointTrajectory:
         piece = np.clip(np.searchsorted(x, sigma, side="right") - 1, 0, len(x) - 2)
         h = (sigma - x[piece])[:, None]
         c3, c2, c1, c0 = c[0, piece], c[1, piece], c[2, piece], c[3, piece]
-        return (((c3 * h + c2) * h + c1) * h + c0, (3.0 * c3 * h + 2.0 * c2) * h + c1,
-                6.0 * c3 * h + 2.0 * c2, 6.0 * c3)
+        return (
+            ((c3 * h + c2) * h + c1) * h + c0,
+            (3.0 * c3 * h + 2.0 * c2) * h + c1,
+            6.0 * c3 * h + 2.0 * c2,
+            6.0 * c3,
+        )
 
     def evaluate(self, t):
         """q, q̇, q̈, q⃛ at the times ``t``: four arrays of shape (N, nq)."""
         s, sd, sdd, sddd = self.motion_law.evaluate(t)
         Q0, Q1, Q2, Q3 = self.path_derivatives(s)
         sd_, sdd_, sddd_ = sd[:, None], sdd[:, None], sddd[:, None]
-        return (Q0, Q1 * sd_, Q2 * sd_**2 + Q1 * sdd_,
-                Q3 * sd_**3 + 3.0 * Q2 * sd_ * sdd_ + Q1 * sddd_)
+        return (
+            Q0,
+            Q1 * sd_,
+            Q2 * sd_**2 + Q1 * sdd_,
+            Q3 * sd_**3 + 3.0 * Q2 * sd_ * sdd_ + Q1 * sddd_,
+        )
 
     def positions(self, t):
         return self.path(self.motion_law.evaluate(t)[0])
@@ -167,9 +178,11 @@ def build_trajectory(robot, via_q, motion_law, sample_rate_hz, resolution=None):
         raise DrakeRelaxError("path: the tool point does not move (zero path length)")
     if np.any(steps <= 1e-12 * length):
         segment = int(np.flatnonzero(steps <= 1e-12 * length)[0]) // per_segment
-        raise DrakeRelaxError(f"path: the tool point stands still between via-points "
-                              f"{segment} and {segment + 1}; the arc length cannot "
-                              "parameterise it")
+        raise DrakeRelaxError(
+            f"path: the tool point stands still between via-points "
+            f"{segment} and {segment + 1}; the arc length cannot "
+            "parameterise it"
+        )
     sigma = arc / length
     keep = slice(None, None, resolution.respline) if resolution.respline > 1 else slice(None)
     knots_sigma, knots_q = sigma[keep], q_dense[keep]
@@ -177,5 +190,6 @@ def build_trajectory(robot, via_q, motion_law, sample_rate_hz, resolution=None):
         knots_sigma = np.append(knots_sigma, 1.0)
         knots_q = np.vstack([knots_q, q_dense[-1]])
     path_spline = CubicSpline(knots_sigma, knots_q, axis=0)
-    return JointTrajectory(path_spline, motion_law, via_q, sigma[::per_segment], length,
-                           robot.joint_names)
+    return JointTrajectory(
+        path_spline, motion_law, via_q, sigma[::per_segment], length, robot.joint_names
+    )

@@ -46,20 +46,33 @@ class JointMove:
         Names the move in error messages and in the program.
     """
 
-    def __init__(self, q_start, q_goal, velocity_limits, acceleration_limits,
-                 jerk_limits=None, time_step=None, name="move"):
+    def __init__(
+        self,
+        q_start,
+        q_goal,
+        velocity_limits,
+        acceleration_limits,
+        jerk_limits=None,
+        time_step=None,
+        name="move",
+    ):
         self.name = name
         self.q_start = np.asarray(q_start, float).reshape(-1)
         self.q_goal = np.asarray(q_goal, float).reshape(-1)
         nq = self.q_start.size
         v = np.asarray(velocity_limits, float).reshape(-1)
         a = np.asarray(acceleration_limits, float).reshape(-1)
-        j = (np.full(nq, np.inf) if jerk_limits is None
-             else np.asarray(jerk_limits, float).reshape(-1))
+        j = (
+            np.full(nq, np.inf)
+            if jerk_limits is None
+            else np.asarray(jerk_limits, float).reshape(-1)
+        )
         for key, limits in (("velocity", v), ("acceleration", a)):
             if not np.all(np.isfinite(limits) & (limits > 0)):
-                raise DrakeRelaxError(f"{name}: needs finite, positive joint {key} limits "
-                                      f"(robot.{key}_limits), got {limits.tolist()}")
+                raise DrakeRelaxError(
+                    f"{name}: needs finite, positive joint {key} limits "
+                    f"(robot.{key}_limits), got {limits.tolist()}"
+                )
         self.velocity_limits, self.acceleration_limits, self.jerk_limits = v, a, j
         self._delta = self.q_goal - self.q_start
         moving = np.abs(self._delta) > 0
@@ -85,8 +98,14 @@ class JointMove:
             k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, j.size - 1)
             d = np.clip(t, 0.0, None) - times[k]
             jk = j[k]
-            lam = np.vstack([p[k] + (v[k] + (0.5 * a[k] + jk * d / 6.0) * d) * d,
-                             v[k] + (a[k] + 0.5 * jk * d) * d, a[k] + jk * d, jk])
+            lam = np.vstack(
+                [
+                    p[k] + (v[k] + (0.5 * a[k] + jk * d / 6.0) * d) * d,
+                    v[k] + (a[k] + 0.5 * jk * d) * d,
+                    a[k] + jk * d,
+                    jk,
+                ]
+            )
         out = lam[:, :, None] * self._delta
         out[0] += self.q_start
         before, after = t <= 0.0, t >= self.duration
@@ -99,15 +118,19 @@ class JointMove:
 @dataclass
 class Segment:
     """One part of a program: ``motion`` answers ``evaluate(t)`` for local times."""
+
     name: str
     start_s: float
     duration_s: float
     motion: object
-    exact_ends: bool = False   #: starts and ends exactly at its end configurations
+    exact_ends: bool = False  #: starts and ends exactly at its end configurations
 
     def as_dict(self):
-        return {"name": self.name, "start_s": float(self.start_s),
-                "duration_s": float(self.duration_s)}
+        return {
+            "name": self.name,
+            "start_s": float(self.start_s),
+            "duration_s": float(self.duration_s),
+        }
 
 
 @dataclass
@@ -115,6 +138,7 @@ class ProgramSamples:
     """A program sampled on its grid: ``t`` (N,), ``q, qd, qdd, qddd`` (N, nq) and the
     name of the segment of each sample. A junction sample belongs to the approach or
     retract move, which ends or starts exactly at the via configuration."""
+
     t: np.ndarray
     q: np.ndarray
     qd: np.ndarray
@@ -145,9 +169,9 @@ class Program:
             previous = self.segments[index - 1] if index > 0 else None
             following = self.segments[index + 1] if index + 1 < len(self.segments) else None
             if previous is not None and (previous.exact_ends or not segment.exact_ends):
-                local = local[1:]      # the junction sample is the previous segment's
+                local = local[1:]  # the junction sample is the previous segment's
             if following is not None and following.exact_ends and not segment.exact_ends:
-                local = local[:-1]     # ... or the following one's
+                local = local[:-1]  # ... or the following one's
             parts.append((segment.start_s + local, *segment.motion.evaluate(local)))
             names += [segment.name] * local.size
         t, q, qd, qdd, qddd = (np.concatenate([p[k] for p in parts]) for k in range(5))
@@ -157,8 +181,9 @@ class Program:
         return [s.as_dict() for s in self.segments]
 
 
-def robot_program(trajectory, home, velocity_limits, acceleration_limits, jerk_limits=None,
-                  sample_rate_hz=None):
+def robot_program(
+    trajectory, home, velocity_limits, acceleration_limits, jerk_limits=None, sample_rate_hz=None
+):
     """The whole program: approach from ``home``, the trajectory, retract to ``home``.
 
     Parameters
@@ -183,7 +208,11 @@ def robot_program(trajectory, home, velocity_limits, acceleration_limits, jerk_l
     retract = JointMove(q_last, home, *limits, time_step=step, name="retract")
     t_motion = approach.duration
     t_retract = t_motion + trajectory.duration
-    return Program([Segment("approach", 0.0, approach.duration, approach, exact_ends=True),
-                    Segment("motion", t_motion, trajectory.duration, trajectory),
-                    Segment("retract", t_retract, retract.duration, retract, exact_ends=True)],
-                   trajectory.joint_names)
+    return Program(
+        [
+            Segment("approach", 0.0, approach.duration, approach, exact_ends=True),
+            Segment("motion", t_motion, trajectory.duration, trajectory),
+            Segment("retract", t_retract, retract.duration, retract, exact_ends=True),
+        ],
+        trajectory.joint_names,
+    )

@@ -13,5 +13,13 @@ from drakerelax.volumes.truncated_cone import TruncatedCone
 #: The volume types by their scenario key (``path[i].<kind>``).
 VOLUME_TYPES = {cls.kind: cls for cls in (TruncatedCone, PoseBall, FixedPose)}
 
-__all__ = ["FixedPose", "Glyph", "PoseBall", "TOL_M", "TOL_RAD", "TruncatedCone",
-           "VOLUME_TYPES", "ViaVolume"]
+__all__ = [
+    "FixedPose",
+    "Glyph",
+    "PoseBall",
+    "TOL_M",
+    "TOL_RAD",
+    "TruncatedCone",
+    "VOLUME_TYPES",
+    "ViaVolume",
+]

@@ -13,6 +13,7 @@ from drakerelax.volumes.base import TOL_M, TOL_RAD, ViaVolume
 @dataclass
 class FixedPoseSpec:
     """``fixed_pose`` entry of a scenario's path (m, degrees)."""
+
     position: list[float] = field(default_factory=list)
     rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
 
@@ -25,8 +26,7 @@ class FixedPose(ViaVolume):
 
     def __init__(self, position, rpy_deg):
         self.position = vector3(position, "fixed_pose.position")
-        self.R0 = RotationMatrix(RollPitchYaw(np.radians(vector3(rpy_deg,
-                                                                  "fixed_pose.rpy_deg"))))
+        self.R0 = RotationMatrix(RollPitchYaw(np.radians(vector3(rpy_deg, "fixed_pose.rpy_deg"))))
 
     def pose(self, u=None):
         return RigidTransform(self.R0, self.position)

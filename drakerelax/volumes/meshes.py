@@ -11,8 +11,9 @@ import numpy as np
 from drakerelax.geometry import basis
 
 
-def shell_sector_mesh(apex, direction, radius, distance_tolerance, angle_tolerance,
-                      rings=6, segments=36):
+def shell_sector_mesh(
+    apex, direction, radius, distance_tolerance, angle_tolerance, rings=6, segments=36
+):
     """Closed triangle mesh of a truncated-cone via-volume.
 
     The set of points a + r·d with r0 − δ ≤ r ≤ r0 + δ and ∠(d, direction) ≤ α: two
@@ -34,6 +35,7 @@ def shell_sector_mesh(apex, direction, radius, distance_tolerance, angle_toleran
 
         def ring(k, j):
             return start + 1 + k * segments + j % segments
+
         triangles = [(start, ring(0, j), ring(0, j + 1)) for j in range(segments)]
         for k in range(rings - 1):
             for j in range(segments):
@@ -45,8 +47,7 @@ def shell_sector_mesh(apex, direction, radius, distance_tolerance, angle_toleran
     outer = cap(radius + distance_tolerance, True)
     inner = cap(radius - distance_tolerance, False)
     for j in range(segments):  # the conical band between the caps' rims
-        faces.extend([(outer(j), inner(j), outer(j + 1)), (outer(j + 1), inner(j),
-                                                          inner(j + 1))])
+        faces.extend([(outer(j), inner(j), outer(j + 1)), (outer(j + 1), inner(j), inner(j + 1))])
     return np.array(vertices, float), np.array(faces, np.int32)
 
 
@@ -55,14 +56,20 @@ def sphere_mesh(centre, radius, rings=12, segments=24):
     centre = np.asarray(centre, float)
     theta = np.linspace(0.0, np.pi, rings + 1)[1:-1]
     phi = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
-    ring_points = [centre + radius * np.column_stack([
-        np.sin(th) * np.cos(phi), np.sin(th) * np.sin(phi), np.full(segments, np.cos(th))])
-        for th in theta]
+    ring_points = [
+        centre
+        + radius
+        * np.column_stack(
+            [np.sin(th) * np.cos(phi), np.sin(th) * np.sin(phi), np.full(segments, np.cos(th))]
+        )
+        for th in theta
+    ]
     vertices = np.vstack([centre + [0, 0, radius]] + ring_points + [centre - [0, 0, radius]])
     bottom = len(vertices) - 1
 
     def ring(k, j):
         return 1 + k * segments + j % segments
+
     faces = [(0, ring(0, j), ring(0, j + 1)) for j in range(segments)]
     for k in range(len(theta) - 1):
         for j in range(segments):

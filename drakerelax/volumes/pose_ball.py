@@ -8,15 +8,29 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from drakerelax._validate import non_negative, vector3
 from drakerelax.errors import DrakeRelaxError
-from drakerelax.geometry import angle_between, roll_about_z, rotation_about, smallest_rotation, wrap_angle
-from drakerelax.volumes.base import (IK_SLACK, TOL_M, TOL_RAD, Glyph, ViaVolume, axis_glyphs,
-                                     project_disk)
+from drakerelax.geometry import (
+    angle_between,
+    roll_about_z,
+    rotation_about,
+    smallest_rotation,
+    wrap_angle,
+)
+from drakerelax.volumes.base import (
+    IK_SLACK,
+    TOL_M,
+    TOL_RAD,
+    Glyph,
+    ViaVolume,
+    axis_glyphs,
+    project_disk,
+)
 from drakerelax.volumes.meshes import sphere_mesh
 
 
 @dataclass
 class PoseBallSpec:
     """``pose_ball`` entry of a scenario's path (m, degrees; roll ≥ 180 = free)."""
+
     position: list[float] = field(default_factory=list)
     rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     radius: float = 0.0
@@ -37,18 +51,20 @@ class PoseBall(ViaVolume):
     Spec = PoseBallSpec
     parameter_names = ["dx", "dy", "dz", "tilt_x", "tilt_y", "roll"]
 
-    def __init__(self, position, rpy_deg, radius, axis_tolerance_deg=0.0,
-                 roll_tolerance_deg=0.0):
+    def __init__(self, position, rpy_deg, radius, axis_tolerance_deg=0.0, roll_tolerance_deg=0.0):
         self.position = vector3(position, "pose_ball.position")
-        self.R0 = RotationMatrix(RollPitchYaw(np.radians(vector3(rpy_deg,
-                                                                  "pose_ball.rpy_deg")))).matrix()
+        self.R0 = RotationMatrix(
+            RollPitchYaw(np.radians(vector3(rpy_deg, "pose_ball.rpy_deg")))
+        ).matrix()
         self.radius = non_negative(radius, "pose_ball.radius")
-        self.axis_tolerance = math.radians(non_negative(axis_tolerance_deg,
-                                                         "pose_ball.axis_tolerance_deg"))
+        self.axis_tolerance = math.radians(
+            non_negative(axis_tolerance_deg, "pose_ball.axis_tolerance_deg")
+        )
         if self.axis_tolerance >= math.pi / 2:
             raise DrakeRelaxError("pose_ball.axis_tolerance_deg: must be below 90")
-        self.roll_tolerance = math.radians(non_negative(roll_tolerance_deg,
-                                                         "pose_ball.roll_tolerance_deg"))
+        self.roll_tolerance = math.radians(
+            non_negative(roll_tolerance_deg, "pose_ball.roll_tolerance_deg")
+        )
         self.roll_free = self.roll_tolerance >= math.pi
         roll = math.pi if self.roll_free else self.roll_tolerance
         self.upper = np.array([self.radius] * 3 + [self.axis_tolerance] * 2 + [roll])
@@ -56,8 +72,7 @@ class PoseBall(ViaVolume):
 
     def project(self, u):
         u = np.array(u, float)
-        u[5] = wrap_angle(u[5]) if self.roll_free else np.clip(u[5], self.lower[5],
-                                                                self.upper[5])
+        u[5] = wrap_angle(u[5]) if self.roll_free else np.clip(u[5], self.lower[5], self.upper[5])
         norm = np.linalg.norm(u[:3])
         if norm > self.radius:
             u[:3] *= self.radius / norm if norm > 0 else 0.0
@@ -78,14 +93,18 @@ class PoseBall(ViaVolume):
             return f"distance from centre {distance:.6f} m > radius {self.radius:.6f} m"
         tilt = angle_between(R[:, 2], self.R0[:, 2])
         if tilt > self.axis_tolerance + tol_rad:
-            return (f"approach axis tilted {math.degrees(tilt):.4f}° > "
-                    f"{math.degrees(self.axis_tolerance):.4f}°")
+            return (
+                f"approach axis tilted {math.degrees(tilt):.4f}° > "
+                f"{math.degrees(self.axis_tolerance):.4f}°"
+            )
         if not self.roll_free:
             R_reference = smallest_rotation(self.R0[:, 2], R[:, 2]) @ self.R0
             roll = roll_about_z(R_reference, R)
             if abs(roll) > self.roll_tolerance + tol_rad:
-                return (f"roll {math.degrees(roll):.4f}° beyond ±"
-                        f"{math.degrees(self.roll_tolerance):.4f}°")
+                return (
+                    f"roll {math.degrees(roll):.4f}° beyond ±"
+                    f"{math.degrees(self.roll_tolerance):.4f}°"
+                )
         return ""
 
     def add_constraints(self, ik, frame_G, frame_W):
@@ -93,17 +112,22 @@ class PoseBall(ViaVolume):
         # The box around the ball: a distance bound from 0 would be a squared distance
         # ≥ 0, active with a zero gradient at the centre.
         half = np.full(3, self.radius + slack_m)
-        ik.AddPositionConstraint(frame_G, np.zeros(3), frame_W, self.position - half,
-                                 self.position + half)
+        ik.AddPositionConstraint(
+            frame_G, np.zeros(3), frame_W, self.position - half, self.position + half
+        )
         # The approach axis within the cone: the world point c = p0 + L·z0 seen from
         # G has z coordinate z_G·(p0 − p) + L z_G·z0 ≥ L cos α − ρ for every member.
         # One-sided, so it is not degenerate at zero tilt as an angle bound from 0 is.
         lever = 1.0
         ik.AddPositionConstraint(
-            frame_W, self.position + lever * self.R0[:, 2], frame_G,
-            np.array([-np.inf, -np.inf,
-                      lever * math.cos(self.axis_tolerance) - self.radius - slack_m]),
-            np.full(3, np.inf))
+            frame_W,
+            self.position + lever * self.R0[:, 2],
+            frame_G,
+            np.array(
+                [-np.inf, -np.inf, lever * math.cos(self.axis_tolerance) - self.radius - slack_m]
+            ),
+            np.full(3, np.inf),
+        )
 
     def describe(self):
         return f"pose_ball ρ={self.radius:g} m, {math.degrees(self.axis_tolerance):g}°"

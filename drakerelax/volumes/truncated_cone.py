@@ -9,14 +9,14 @@ from pydrake.math import RigidTransform, RotationMatrix
 from drakerelax._validate import non_negative, positive, unit, vector3
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.geometry import angle_between, roll_about_z, rotation_about
-from drakerelax.volumes.base import (IK_SLACK, TOL_M, TOL_RAD, Glyph, ViaVolume,
-                                     project_disk)
+from drakerelax.volumes.base import IK_SLACK, TOL_M, TOL_RAD, Glyph, ViaVolume, project_disk
 from drakerelax.volumes.meshes import shell_sector_mesh
 
 
 @dataclass
 class TruncatedConeSpec:
     """``truncated_cone`` entry of a scenario's path (m, degrees)."""
+
     apex: list[float] = field(default_factory=list)
     nominal: list[float] = field(default_factory=list)
     distance_tolerance: float = 0.0
@@ -39,32 +39,48 @@ class TruncatedCone(ViaVolume):
     kind = "truncated_cone"
     Spec = TruncatedConeSpec
 
-    def __init__(self, apex, nominal, distance_tolerance, angle_tolerance_deg,
-                 x_hint=(1.0, 0.0, 0.0), roll_tolerance_deg=0.0):
+    def __init__(
+        self,
+        apex,
+        nominal,
+        distance_tolerance,
+        angle_tolerance_deg,
+        x_hint=(1.0, 0.0, 0.0),
+        roll_tolerance_deg=0.0,
+    ):
         self.apex = vector3(apex, "truncated_cone.apex")
         self.nominal = vector3(nominal, "truncated_cone.nominal")
-        self.distance_tolerance = positive(distance_tolerance,
-                                            "truncated_cone.distance_tolerance")
-        self.angle_tolerance = math.radians(positive(angle_tolerance_deg,
-                                                      "truncated_cone.angle_tolerance_deg"))
-        self.roll_tolerance = math.radians(non_negative(roll_tolerance_deg,
-                                                         "truncated_cone.roll_tolerance_deg"))
+        self.distance_tolerance = positive(distance_tolerance, "truncated_cone.distance_tolerance")
+        self.angle_tolerance = math.radians(
+            positive(angle_tolerance_deg, "truncated_cone.angle_tolerance_deg")
+        )
+        self.roll_tolerance = math.radians(
+            non_negative(roll_tolerance_deg, "truncated_cone.roll_tolerance_deg")
+        )
         self.x_hint = unit(vector3(x_hint, "truncated_cone.x_hint"), "truncated_cone.x_hint")
         offset = self.nominal - self.apex
         self.radius = float(np.linalg.norm(offset))
         if self.radius <= self.distance_tolerance:
             raise DrakeRelaxError(
                 "truncated_cone: the nominal point must lie farther from the apex "
-                f"({self.radius:g} m) than distance_tolerance ({self.distance_tolerance:g} m)")
+                f"({self.radius:g} m) than distance_tolerance ({self.distance_tolerance:g} m)"
+            )
         if self.angle_tolerance >= math.pi / 2:
             raise DrakeRelaxError("truncated_cone.angle_tolerance_deg: must be below 90")
         self.direction = offset / self.radius
         # The approach axis z = -direction must never come near x_hint, or the roll
         # reference (x_hint projected ⟂ z) would be undefined somewhere in the cone.
-        if min(angle_between(self.x_hint, self.direction),
-               angle_between(self.x_hint, -self.direction)) <= self.angle_tolerance + 1e-3:
-            raise DrakeRelaxError("truncated_cone.x_hint: must not lie within the cone's "
-                                  "angle tolerance of the approach axis")
+        if (
+            min(
+                angle_between(self.x_hint, self.direction),
+                angle_between(self.x_hint, -self.direction),
+            )
+            <= self.angle_tolerance + 1e-3
+        ):
+            raise DrakeRelaxError(
+                "truncated_cone.x_hint: must not lie within the cone's "
+                "angle tolerance of the approach axis"
+            )
         e1 = self.x_hint - np.dot(self.x_hint, self.direction) * self.direction
         self._e1 = e1 / np.linalg.norm(e1)
         self._e2 = np.cross(self.direction, self._e1)
@@ -109,23 +125,32 @@ class TruncatedCone(ViaVolume):
         p = X_WG.translation()
         R = X_WG.rotation().matrix()
         distance = float(np.linalg.norm(p - self.apex))
-        if not (self.radius - self.distance_tolerance - tol_m <= distance
-                <= self.radius + self.distance_tolerance + tol_m):
-            return (f"distance to apex {distance:.6f} m outside "
-                    f"[{self.radius - self.distance_tolerance:.6f}, "
-                    f"{self.radius + self.distance_tolerance:.6f}]")
+        if not (
+            self.radius - self.distance_tolerance - tol_m
+            <= distance
+            <= self.radius + self.distance_tolerance + tol_m
+        ):
+            return (
+                f"distance to apex {distance:.6f} m outside "
+                f"[{self.radius - self.distance_tolerance:.6f}, "
+                f"{self.radius + self.distance_tolerance:.6f}]"
+            )
         tilt = angle_between(p - self.apex, self.direction)
         if tilt > self.angle_tolerance + tol_rad:
-            return (f"angle from nominal direction {math.degrees(tilt):.4f}° > "
-                    f"{math.degrees(self.angle_tolerance):.4f}°")
+            return (
+                f"angle from nominal direction {math.degrees(tilt):.4f}° > "
+                f"{math.degrees(self.angle_tolerance):.4f}°"
+            )
         gaze = angle_between(R[:, 2], self.apex - p)
         if gaze > tol_rad:
             return f"approach axis misses the apex by {math.degrees(gaze):.4f}°"
         if self.roll_tolerance < math.pi:
             roll = roll_about_z(self.frame_about(R[:, 2]), R)
             if abs(roll) > self.roll_tolerance + tol_rad:
-                return (f"roll {math.degrees(roll):.4f}° beyond ±"
-                        f"{math.degrees(self.roll_tolerance):.4f}°")
+                return (
+                    f"roll {math.degrees(roll):.4f}° beyond ±"
+                    f"{math.degrees(self.roll_tolerance):.4f}°"
+                )
         return ""
 
     def add_constraints(self, ik, frame_G, frame_W):
@@ -133,14 +158,19 @@ class TruncatedCone(ViaVolume):
         _, e_y, e_z = np.eye(3)
         slack_m, slack_rad = IK_SLACK * TOL_M, IK_SLACK * TOL_RAD
         ik.AddPointToPointDistanceConstraint(
-            frame_G, origin, frame_W, self.apex,
+            frame_G,
+            origin,
+            frame_W,
+            self.apex,
             self.radius - self.distance_tolerance - slack_m,
-            self.radius + self.distance_tolerance + slack_m)
+            self.radius + self.distance_tolerance + slack_m,
+        )
         # Within the angle tolerance of the nominal direction, seen from the apex. (An
         # angle-between-vectors bound from 0 would put cos θ ≤ 1 in the program, active
         # with a zero gradient at the nominal direction; the gaze cone is one-sided.)
-        ik.AddGazeTargetConstraint(frame_W, self.apex, self.direction, frame_G, origin,
-                                   self.angle_tolerance + slack_rad)
+        ik.AddGazeTargetConstraint(
+            frame_W, self.apex, self.direction, frame_G, origin, self.angle_tolerance + slack_rad
+        )
         # The approach axis on the apex.
         ik.AddGazeTargetConstraint(frame_G, origin, e_z, frame_W, self.apex, slack_rad)
         if 0 < self.roll_tolerance < math.pi / 2:
@@ -150,16 +180,25 @@ class TruncatedCone(ViaVolume):
             # often reports the program infeasible. The pin and the exact membership
             # check after the solve keep the roll.)
             ik.AddAngleBetweenVectorsConstraint(
-                frame_W, self.x_hint, frame_G, e_y,
+                frame_W,
+                self.x_hint,
+                frame_G,
+                e_y,
                 math.pi / 2 - self.roll_tolerance - slack_rad,
-                math.pi / 2 + self.roll_tolerance + slack_rad)
+                math.pi / 2 + self.roll_tolerance + slack_rad,
+            )
 
     def describe(self):
-        return (f"truncated_cone r0={self.radius:.3f} m ±{self.distance_tolerance:g} m, "
-                f"{math.degrees(self.angle_tolerance):g}°")
+        return (
+            f"truncated_cone r0={self.radius:.3f} m ±{self.distance_tolerance:g} m, "
+            f"{math.degrees(self.angle_tolerance):g}°"
+        )
 
     def glyphs(self, scale):
-        vertices, faces = shell_sector_mesh(self.apex, self.direction, self.radius,
-                                            self.distance_tolerance, self.angle_tolerance)
-        return [Glyph("mesh", "shell", "volume", vertices, faces),
-                Glyph("target", "apex", "target", self.apex[None, :])]
+        vertices, faces = shell_sector_mesh(
+            self.apex, self.direction, self.radius, self.distance_tolerance, self.angle_tolerance
+        )
+        return [
+            Glyph("mesh", "shell", "volume", vertices, faces),
+            Glyph("target", "apex", "target", self.apex[None, :]),
+        ]
