@@ -1,6 +1,9 @@
 """The paper's C-arm case study (§4.2) on the bundled robot: run it, tabulate it.
 
-Used by ``drakerelax demo`` and by the notebooks, so that both show the same figures.
+Cases A (trapezoidal law fixed) and B (the law's nodes first, then the path) are the
+paper's, run with its rubber band and with ``minimax``; case C (law and path jointly)
+goes beyond it. Used by ``drakerelax demo`` and by the notebooks, so that both show
+the same figures.
 """
 
 import dataclasses
@@ -12,24 +15,35 @@ from drakerelax.search import optimize
 #: initial cost and cost after 10 iterations.
 PAPER_FIGURES = {"A": (123.0, 26.0), "B": (30.2, 17.5)}
 
-#: Columns of :func:`table_rows`.
+#: What each case optimises (the table's "law" column).
+CASE_LAWS = {"A": "fixed", "B": "law first", "C": "law jointly"}
+
+#: The methods the demo runs on each case by default, in table order.
+DEMO_METHODS = {"A": ("rubber_band", "minimax"), "B": ("rubber_band", "minimax"), "C": ("minimax",)}
+
+#: Columns of :func:`table_row`; :data:`TABLE_KEY` says what they mean.
 TABLE_HEADER = [
     "case",
-    "motion law",
+    "method",
+    "law",
     "initial",
-    "after",
+    "final",
     "reduction",
-    "paper (rad/s³)",
-    "wall s",
     "evals",
+    "wall s",
     "feasible",
     "T_min s",
-    "margin",
 ]
+TABLE_KEY = (
+    "law: trapezoidal kept (A), its 11 nodes optimised before the path (B, the paper's) or\n"
+    "with it (C). initial, final: max joint jerk, rad/s³ (B: after its law search).\n"
+    "T_min s: the shortest traversal of the final path within the joint limits (toppra).\n"
+    "paper: the paper's figures, on its own geometry."
+)
 
 
 def case_scenario(case, motion_law_iterations=None):
-    """The scenario of case "A" or "B"; optionally fewer motion-law sweeps (case B)."""
+    """The scenario of case "A", "B" or "C"; optionally fewer law sweeps (case B)."""
     scenario = load_scenario(bundled_scenario(f"carm_case_{case.lower()}"))
     search = scenario.optimizer.motion_law
     if search is not None and motion_law_iterations is not None:
@@ -40,51 +54,69 @@ def case_scenario(case, motion_law_iterations=None):
     return scenario
 
 
-def run_case(case, iterations=None, motion_law_iterations=None, progress=None):
-    """Optimise case "A" or "B"; returns ``(scenario, result)``."""
+def run_case(
+    case, method=None, iterations=None, motion_law_iterations=None, progress=None, **settings
+):
+    """Optimise case "A", "B" or "C" (with its scenario's method unless ``method``);
+    ``iterations`` applies to the rubber band. Returns ``(scenario, result)``."""
     scenario = case_scenario(case, motion_law_iterations)
-    return scenario, optimize(scenario, iterations=iterations, progress=progress)
+    method = method or scenario.optimizer.method
+    if method != "rubber_band":
+        iterations = None
+    result = optimize(scenario, method, iterations=iterations, progress=progress, **settings)
+    return scenario, result
+
+
+def paper_row(case):
+    """The paper's own figures as a table row, or None (case C is not in the paper)."""
+    if case.upper() not in PAPER_FIGURES:
+        return None
+    initial, final = PAPER_FIGURES[case.upper()]
+    return [
+        case.upper(),
+        "paper",
+        CASE_LAWS[case.upper()],
+        f"{initial:g}",
+        f"{final:g}",
+        f"{initial / final:.2f}×",
+        "",
+        "",
+        "",
+        "",
+    ]
 
 
 def table_row(case, result):
-    """One row of the paper-style table, as strings (columns: :data:`TABLE_HEADER`)."""
-    law = result.initial_motion_law.describe()
-    if result.motion_law_history:
-        law += " → optimised nodes"
-    paper = PAPER_FIGURES.get(case.upper())
-    paper_text = f"{paper[0]:g} → {paper[1]:g} ({paper[0] / paper[1]:.2f}×)" if paper else ""
+    """One row of the table, as strings (columns: :data:`TABLE_HEADER`)."""
+    envelope = result.envelope
     return [
         case.upper(),
-        law,
-        f"{result.initial_cost:.2f}",
-        f"{result.cost:.2f}",
-        f"{result.reduction:.2f}×",
-        paper_text,
-        f"{result.wall_time_s:.1f}",
+        result.method,
+        CASE_LAWS.get(case.upper(), ""),
+        f"{result.initial_cost:.4g}",
+        f"{result.cost:.4g}",
+        f"{result.reduction:.3g}×",
         str(result.evaluations),
+        f"{result.wall_time_s:.1f}",
         "yes" if result.feasible else "NO",
-        *envelope_cells(result.envelope),
+        f"{envelope.min_duration_s:.2f}" if envelope is not None else "-",
     ]
 
 
-def envelope_cells(envelope):
-    """The table's speed-envelope cells: shortest traversal (s), margin @ time."""
-    if envelope is None:
-        return ["-", "-"]
-    return [
-        f"{envelope.min_duration_s:.2f}",
-        f"{envelope.margin:.3f} @ {envelope.law.time_s:.2f} s",
-    ]
-
-
-def format_table(rows, iterations):
-    """The rows as an aligned text table."""
+def format_table(rows):
+    """The rows as an aligned text table (numbers right-aligned)."""
     header = list(TABLE_HEADER)
-    header[3] = f"after {iterations} it."
     widths = [max(len(str(r[k])) for r in rows + [header]) for k in range(len(header))]
-    line = "  ".join(h.ljust(w) for h, w in zip(header, widths))
-    body = ["  ".join(str(c).ljust(w) for c, w in zip(row, widths)).rstrip() for row in rows]
-    return "\n".join([line, "-" * len(line)] + body)
+    left = {0, 1, 2, 8}
+
+    def line(cells):
+        return "  ".join(
+            str(c).ljust(w) if k in left else str(c).rjust(w)
+            for k, (c, w) in enumerate(zip(cells, widths))
+        ).rstrip()
+
+    top = line(header)
+    return "\n".join([top, "-" * len(top)] + [line(row) for row in rows])
 
 
 def law_search_note(case, result):

@@ -1,5 +1,7 @@
 """The ``drakerelax`` command: demo, optimize, show.
 
+``optimize --method NAME`` picks a search method of :data:`drakerelax.search.METHODS`.
+
 Exit codes: 0 success, 1 no feasible trajectory (violations listed), 2 bad input
 (one-line message on stderr), 130 interrupted before any result existed.
 """
@@ -8,7 +10,15 @@ import argparse
 import sys
 from pathlib import Path
 
-from drakerelax.case_study import case_scenario, format_table, law_search_note, table_row
+from drakerelax.case_study import (
+    DEMO_METHODS,
+    TABLE_KEY,
+    format_table,
+    law_search_note,
+    paper_row,
+    run_case,
+    table_row,
+)
 from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.scenario import dump_spec, expand, load_scenario, load_spec
 from drakerelax.search import optimize
@@ -21,7 +31,7 @@ def _progress_bar(total, label):
         return None, lambda: None
     from tqdm import tqdm
 
-    bar = tqdm(total=total, desc=label, unit="sweep", leave=False)
+    bar = tqdm(total=total, desc=label, unit="it", leave=False)
 
     def update(done, cost):
         bar.n = done
@@ -31,12 +41,12 @@ def _progress_bar(total, label):
     return update, bar.close
 
 
-def _run(scenario, iterations, label, time_budget_s=None):
-    total = scenario.optimizer.iterations if iterations is None else iterations
+def _run(scenario, iterations, label, time_budget_s=None, method=None):
+    total = iterations if iterations is not None else None
     update, close = _progress_bar(total, label)
     try:
         return optimize(
-            scenario, iterations=iterations, time_budget_s=time_budget_s, progress=update
+            scenario, method, iterations=iterations, time_budget_s=time_budget_s, progress=update
         )
     finally:
         close()
@@ -67,30 +77,43 @@ def _envelope_line(result):
 
 
 def cmd_demo(args):
-    cases = ["A", "B"] if args.case is None else [args.case.upper()]
+    cases = ["A", "B", "C"] if args.case is None else [args.case.upper()]
+    methods = args.methods.split(",") if args.methods else None
     if args.report and not args.out:
         args.out = "out"  # each report goes next to its case's files: out/case_x/
-    rows, results = [], []
+    rows, results, notes = [], [], []
     for case in cases:
-        scenario = case_scenario(case)
-        result = _run(scenario, args.iterations, f"case {case}")
-        results.append(result)
-        rows.append(table_row(case, result))
-        if args.out:
-            out = Path(args.out) / f"case_{case.lower()}"
-            result.save(out)
-            if args.report:
-                from drakerelax.report import write_report
+        if paper_row(case):
+            rows.append(paper_row(case))
+        for method in methods or DEMO_METHODS[case]:
+            update, close = _progress_bar(None, f"case {case}, {method}")
+            try:
+                scenario, result = run_case(case, method, args.iterations, progress=update)
+            finally:
+                close()
+            results.append(result)
+            rows.append(table_row(case, result))
+            if args.out:
+                # The case's own method (the scenario's) in DIR/case_x, others below it.
+                out = Path(args.out) / f"case_{case.lower()}"
+                if method != scenario.optimizer.method:
+                    out = out / method
+                result.save(out)
+                if args.report:
+                    from drakerelax.report import write_report
 
-                report = write_report(result, out / "report.html", scenario)
-                print(f"case {case}: report written to {report.resolve()}")
-        if result.motion_law_history:
-            print(law_search_note(case, result))
+                    report = write_report(result, out / "report.html", scenario)
+                    print(f"case {case}: report written to {report.resolve()}")
+            if result.motion_law_history and method == "rubber_band":
+                notes.append(law_search_note(case, result))
     print(
-        f"cost: max joint jerk (paper eq. 1), {results[0].units}, "
-        f"T = {results[0].duration_s:g} s, {results[0].sample_rate_hz:g} Hz"
+        f"C-arm case study: T = {results[0].duration_s:g} s, "
+        f"{results[0].sample_rate_hz:g} Hz, cost max joint jerk (paper eq. 1)"
     )
-    print(format_table(rows, results[0].iterations))
+    print(format_table(rows))
+    print(TABLE_KEY)
+    for note in notes:
+        print(note)
     if args.out:
         print(f"files written to {Path(args.out).resolve()}")
     if not all(r.feasible for r in results):
@@ -108,7 +131,7 @@ def cmd_optimize(args):
             "robot.home: needed for --with-approach (the rest configuration "
             "the approach starts from and the retract returns to)"
         )
-    result = _run(scenario, args.iterations, scenario.name, args.time_budget)
+    result = _run(scenario, args.iterations, scenario.name, args.time_budget, args.method)
     if args.with_approach:
         robot = scenario.robot
         result = result.with_program(
@@ -129,7 +152,7 @@ def cmd_optimize(args):
         print(f"report written to {write_report(result, out / 'report.html', scenario).resolve()}")
     print(
         f"{scenario.name}: {result.cost_name} {result.initial_cost:.4g} → {result.cost:.4g} "
-        f"{result.units} ({result.reduction:.2f}×) in {result.iterations} sweeps, "
+        f"{result.units} ({result.reduction:.2f}×) in {result.iterations} iterations, "
         f"{result.evaluations} evaluations, {result.wall_time_s:.1f} s "
         f"({result.method}; stopped: {result.stopped_by})"
     )
@@ -161,8 +184,21 @@ def build_parser():
     )
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="run the paper's C-arm case study and print the table")
-    demo.add_argument("--case", choices=["A", "B", "a", "b"], help="one case (default: both)")
-    demo.add_argument("--iterations", type=int, default=None, help="sweeps (default 10)")
+    demo.add_argument(
+        "--case", choices=["A", "B", "C", "a", "b", "c"], help="one case (default: all three)"
+    )
+    demo.add_argument(
+        "--methods",
+        default=None,
+        help="comma-separated methods to run on each case (default: rubber_band "
+        "and minimax for A and B, minimax for C; global is slower)",
+    )
+    demo.add_argument(
+        "--iterations",
+        type=int,
+        default=None,
+        help="rubber-band sweeps (default: the scenario's, 10)",
+    )
     demo.add_argument("--out", default=None, help="write each case's files into DIR/case_x")
     demo.add_argument(
         "--report",
@@ -172,7 +208,19 @@ def build_parser():
     demo.set_defaults(func=cmd_demo)
     opt = sub.add_parser("optimize", help="optimise a scenario file and write its results")
     opt.add_argument("scenario", help="scenario YAML file")
-    opt.add_argument("--iterations", type=int, default=None, help="sweeps (default: the file's)")
+    opt.add_argument(
+        "--method",
+        default=None,
+        help="search method: minimax (default), rubber_band or global "
+        "(default: the file's optimizer.method)",
+    )
+    opt.add_argument(
+        "--iterations",
+        type=int,
+        default=None,
+        help="iterations of the method: sweeps of rubber_band, SLP steps of "
+        "minimax (default: the file's)",
+    )
     opt.add_argument("--time-budget", type=float, default=None, help="wall-time budget, s")
     opt.add_argument("--out", default="out", help="output folder (default: ./out)")
     opt.add_argument(

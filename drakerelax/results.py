@@ -101,6 +101,8 @@ class Result:
     #: Approach + motion + retract (drakerelax.trajectory.Program); when set, save()
     #: writes the whole program to trajectory.csv with a ``segment`` column.
     program: object = None
+    #: What the search says of how it ran (e.g. a smooth model for a non-max cost).
+    notes: list = field(default_factory=list)
 
     @property
     def reduction(self):

@@ -40,6 +40,8 @@ def summary(result):
         "ik_solves": int(result.ik_solves),
         "motion_law": result.motion_law.describe() if result.motion_law else None,
     }
+    if result.notes:
+        out["notes"] = list(result.notes)
     if result.motion_law_history:
         out["motion_law_history"] = [float(c) for c in result.motion_law_history]
         out["motion_law_nodes"] = floats(result.motion_law.values)

@@ -12,6 +12,8 @@ from drakerelax.scenario.build import (
 from drakerelax.scenario.schema import (
     SHORTHANDS,
     ConeArcSpec,
+    GlobalSettings,
+    MinimaxSettings,
     MotionLawSearchSpec,
     MotionLawSpec,
     OptimizerSpec,
@@ -25,6 +27,8 @@ from drakerelax.scenario.yaml_checks import dump_spec, load_spec, parse_spec
 __all__ = [
     "SHORTHANDS",
     "ConeArcSpec",
+    "GlobalSettings",
+    "MinimaxSettings",
     "MotionLawSearchSpec",
     "MotionLawSpec",
     "OptimizerSpec",

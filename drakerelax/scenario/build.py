@@ -14,6 +14,7 @@ from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.motion import MOTION_LAW_TYPES
 from drakerelax.robot import Robot, models_dir, resolve_model
 from drakerelax.scenario.schema import OptimizerSpec
+from drakerelax.scenario.settings import check_optimizer
 from drakerelax.scenario.shorthands import expand
 from drakerelax.scenario.yaml_checks import load_spec, parse_spec
 from drakerelax.volumes import VOLUME_TYPES
@@ -121,12 +122,14 @@ class Scenario:
 
     def __init__(self, spec, base_dir="."):
         self.spec = spec
+        #: Folder a relative robot.model is resolved from (the YAML file's).
+        self.base_dir = Path(base_dir)
         self.name = spec.name
         if spec.cost not in COSTS:
             raise ScenarioError(f"cost: unknown cost '{spec.cost}' (known: {', '.join(COSTS)})")
         if not spec.sample_rate_hz > 0:
             raise ScenarioError(f"sample_rate_hz: must be positive, got {spec.sample_rate_hz}")
-        self._check_optimizer(spec.optimizer)
+        check_optimizer(spec.optimizer)
         self.cost_name = spec.cost
         self.cost, self.units = COSTS[spec.cost]
         self.sample_rate_hz = float(spec.sample_rate_hz)
@@ -165,6 +168,7 @@ class Scenario:
         """
         self = cls.__new__(cls)
         self.spec = None
+        self.base_dir = Path(".")
         self.name = name
         if callable(cost):
             self.cost_name = getattr(cost, "__name__", "custom")
@@ -178,7 +182,7 @@ class Scenario:
             raise ScenarioError(f"sample_rate_hz: must be positive, got {sample_rate_hz}")
         self.sample_rate_hz = float(sample_rate_hz)
         self.optimizer = optimizer if optimizer is not None else OptimizerSpec()
-        self._check_optimizer(self.optimizer)
+        check_optimizer(self.optimizer)
         if len(volumes) < 2:
             raise ScenarioError(f"path: needs at least 2 via-volumes, got {len(volumes)}")
         self.volumes = list(volumes)
@@ -191,25 +195,6 @@ class Scenario:
         except DrakeRelaxError as error:
             raise ScenarioError(str(error)) from None
         return self
-
-    @staticmethod
-    def _check_optimizer(o):
-        if o.iterations < 0:
-            raise ScenarioError(f"optimizer.iterations: must be ≥ 0, got {o.iterations}")
-        if not 0 < o.initial_step <= 1:
-            raise ScenarioError(f"optimizer.initial_step: must be in (0, 1], got {o.initial_step}")
-        if not o.min_step > 0:
-            raise ScenarioError(f"optimizer.min_step: must be positive, got {o.min_step}")
-        if o.time_budget_s is not None and not o.time_budget_s > 0:
-            raise ScenarioError(f"optimizer.time_budget_s: must be positive, got {o.time_budget_s}")
-        m = o.motion_law
-        if m is not None:
-            if m.nodes < 3:
-                raise ScenarioError(f"optimizer.motion_law.nodes: must be ≥ 3, got {m.nodes}")
-            if m.iterations < 0:
-                raise ScenarioError("optimizer.motion_law.iterations: must be ≥ 0")
-            if not 0 < m.initial_step <= 1:
-                raise ScenarioError("optimizer.motion_law.initial_step: must be in (0, 1]")
 
 
 def load_scenario(path):

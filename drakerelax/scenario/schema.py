@@ -83,22 +83,65 @@ MotionLawSpec = _one_of(
 
 @dataclass
 class MotionLawSearchSpec:
-    """Case B: optimise the law's node values on the initial path before relaxing it."""
+    """Optimise the law's node values: case B first, on the initial path, before the path
+    is relaxed; with ``jointly``, together with the path (case C; ``minimax`` and
+    ``global`` only)."""
 
     nodes: int = 11
     iterations: int = 50
     initial_step: float = 0.25  #: fraction of the nominal node spacing 1/(nodes−1)
+    jointly: bool = False  #: optimise the nodes with the path, not before it
+
+
+@dataclass
+class MinimaxSettings:
+    """``optimizer.minimax``: the SLP of :mod:`drakerelax.search.minimax` (steps and trust
+    regions in fractions of each coordinate's range; law nodes in node spacings)."""
+
+    iterations: int = 500  #: SLP iterations at most
+    max_evaluations: int = 4000  #: evaluations at most, Jacobians included
+    trust_region: float = 0.05  #: initial half-width of the box |d| ≤ Δ
+    trust_region_min: float = 1e-4  #: stop when Δ falls below this
+    trust_region_max: float = 0.5
+    grow: float = 2.0  #: Δ factor after a good step at the box's edge
+    shrink: float = 0.4  #: Δ factor after a rejected or poor step
+    fd_step: float = 1e-3  #: forward-difference step (see the module's docstring)
+    active_fraction: float = 0.4  #: jerk peaks within this fraction of the max start the LP
+    limit_fraction: float = 0.1  #: limit samples this close to a bound are linearised
+    gain_floor: float = 1e-3  #: stop when the relative gain over gain_window iterations ...
+    gain_window: int = 6  #: ... falls below gain_floor
+    branch_tol: float = 0.3  #: rad: a larger FD jump of a via q is an IK branch flip
+    max_rounds: int = 20  #: constraint-generation rounds of one LP
+    rows_per_round: int = 200  #: jerk rows added per round
+
+
+@dataclass
+class GlobalSettings:
+    """``optimizer.global_search``: the ``global`` method, a global layer over ``minimax``
+    (whose settings, ``optimizer.minimax``, it uses for each local run)."""
+
+    strategy: str = "restarts"  #: "restarts" (multi-start minimax) or "cma" (CMA-ES)
+    restarts: int = 3  #: random starts besides the nominal one
+    shrink: float = 0.5  #: random starts: the parameter sets scaled by this about u = 0
+    seed: int = 0  #: random starts and CMA-ES are seeded: runs are reproducible
+    max_evaluations: int = 16000  #: over all local runs
+    cma_sigma: float = 0.25  #: CMA-ES initial step, in fractions of each range
+    cma_population: int = 0  #: CMA-ES population (0: its default, 4 + 3 ln n)
+    polish: bool = True  #: CMA-ES: finish with one minimax run from its best point
 
 
 @dataclass
 class OptimizerSpec:
-    iterations: int = 10
-    initial_step: float = 0.25  #: fraction of each coordinate's range
-    min_step: float = 1e-3  #: fraction of the range at which to stop
-    repeat_moves: bool = True  #: repeat a kept move while it pays
+    method: Optional[str] = None  #: rubber_band, minimax or global (default: minimax)
+    iterations: int = 10  #: rubber_band: sweeps over all via-volumes
+    initial_step: float = 0.25  #: rubber_band: fraction of each coordinate's range
+    min_step: float = 1e-3  #: rubber_band, law search: fraction of the range to stop at
+    repeat_moves: bool = True  #: rubber_band: repeat a kept move while it pays
+    step_rule: str = "sweep"  #: rubber_band: "sweep" or "per_coordinate" step halving
     time_budget_s: Optional[float] = None
-    method: Optional[str] = None  #: search method (default: rubber_band)
     motion_law: Optional[MotionLawSearchSpec] = None
+    minimax: Optional[MinimaxSettings] = None
+    global_search: Optional[GlobalSettings] = None
 
 
 @dataclass

@@ -49,6 +49,7 @@ class Run:
     history : list of float
         Cost after each iteration, first the start's.
     stopped_by : StopReason
+    notes : list of str
     """
 
     def __init__(
@@ -61,6 +62,8 @@ class Run:
         self.on_iteration = on_iteration
         self.on_evaluation = on_evaluation
         self.stopped_by = StopReason.ITERATIONS
+        #: What the user should know of how the search ran (e.g. a fallback model).
+        self.notes = []
 
     def check_time(self):
         if self.deadline is not None and time.perf_counter() >= self.deadline:

@@ -8,42 +8,65 @@ computed once on the final and the initial path.
 """
 
 import dataclasses
+import functools
 import time
+from typing import NamedTuple
 
 from drakerelax.check.envelope import trajectory_envelope
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.evaluator import Evaluator
 from drakerelax.results import Result, via_points_of
+from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
 from drakerelax.search.core import Run
+from drakerelax.search.global_search import global_search
+from drakerelax.search.minimax import minimax
 from drakerelax.search.motion_law import law_search
 from drakerelax.search.rubber_band import RubberBandSettings, rubber_band
 
-#: The search methods by name (``optimizer.method``, ``--method``): the function and
-#: the dataclass of its settings.
+
+class Method(NamedTuple):
+    """A search method: its function, the dataclass of its settings, where a scenario
+    keeps them (``optimizer.<key>``; None: the top-level ``optimizer`` fields), and
+    whether it can optimise the motion law jointly with the path."""
+
+    function: object
+    settings: type
+    key: object
+    joint_law: bool
+
+
+#: The search methods by name (``optimizer.method``, ``--method``).
 METHODS = {
-    "rubber_band": (rubber_band, RubberBandSettings),
+    "rubber_band": Method(rubber_band, RubberBandSettings, None, False),
+    "minimax": Method(minimax, MinimaxSettings, "minimax", True),
+    "global": Method(global_search, GlobalSettings, "global_search", True),
 }
-DEFAULT_METHOD = "rubber_band"
+DEFAULT_METHOD = "minimax"
 
 
 def method_settings(method, optimizer, overrides):
     """The settings of ``method``: the scenario's ``optimizer`` values, then the
-    non-None ``overrides``; an override the method does not know is an error."""
+    non-None ``overrides``; an unknown method or setting is an error."""
     if method not in METHODS:
         raise DrakeRelaxError(
             f"optimizer.method: unknown method '{method}' (known: {', '.join(METHODS)})"
         )
-    settings_type = METHODS[method][1]
-    names = [f.name for f in dataclasses.fields(settings_type)]
-    unknown = sorted(set(overrides) - set(names) - {"min_step"})
+    entry = METHODS[method]
+    names = [f.name for f in dataclasses.fields(entry.settings)]
+    given = {k: v for k, v in overrides.items() if v is not None}
+    unknown = sorted(set(given) - set(names))
     if unknown:
         raise DrakeRelaxError(
             f"optimize: unknown setting '{unknown[0]}' for method "
             f"'{method}' (known: {', '.join(names)})"
         )
-    values = {name: getattr(optimizer, name) for name in names if hasattr(optimizer, name)}
-    values.update({k: v for k, v in overrides.items() if v is not None and k in names})
-    return settings_type(**values)
+    if entry.key is None:
+        values = {name: getattr(optimizer, name) for name in names}
+    else:
+        stored = getattr(optimizer, entry.key, None)
+        values = dataclasses.asdict(stored) if stored is not None else {}
+    values.update(given)
+    return entry.settings(**values)
 
 
 def optimize(
@@ -54,6 +77,7 @@ def optimize(
     time_budget_s=None,
     callback=None,
     progress=None,
+    executor=None,
     **settings,
 ):
     """Relax the path of a scenario.
@@ -73,9 +97,12 @@ def optimize(
         it may raise ``StopIteration`` to stop (the best so far is returned).
     progress : callable, optional
         ``progress(iterations_done, cost)``, for progress bars.
+    executor : concurrent.futures.Executor, optional
+        Where the ``global`` method runs its independent restarts (sequential without).
     **settings
-        Override the method's settings (e.g. ``initial_step``, ``min_step``,
-        ``repeat_moves`` for ``rubber_band``); None keeps the scenario's.
+        Override the method's settings (the fields of its settings dataclass: e.g.
+        ``initial_step``, ``repeat_moves`` for ``rubber_band``, ``max_evaluations`` for
+        ``minimax``, ``restarts`` for ``global``); None keeps the scenario's.
 
     Returns
     -------
@@ -91,8 +118,30 @@ def optimize(
         For an unknown method or setting.
     """
     optimizer = scenario.optimizer
-    method = method or getattr(optimizer, "method", None) or DEFAULT_METHOD
+    method = method or optimizer.method or DEFAULT_METHOD
     config = method_settings(method, optimizer, dict(settings, iterations=iterations))
+    law_spec = optimizer.motion_law
+    jointly = law_spec is not None and law_spec.jointly
+    if jointly and not METHODS[method].joint_law:
+        raise DrakeRelaxError(
+            f"optimizer.motion_law.jointly: method '{method}' cannot "
+            "optimise the law with the path (use minimax or global)"
+        )
+    if jointly and method == "global" and config.strategy == "cma":
+        raise DrakeRelaxError(
+            "optimizer.motion_law.jointly: the global strategy 'cma' "
+            "optimises the path only (use strategy: restarts)"
+        )
+    function = METHODS[method].function
+    if METHODS[method].joint_law:
+        function = functools.partial(function, law_nodes=law_spec.nodes if jointly else 0)
+    if method == "global":
+        function = functools.partial(
+            function,
+            local=method_settings("minimax", optimizer, {}),
+            executor=executor,
+            scenario=scenario,
+        )
     min_step = settings.get("min_step") or optimizer.min_step
     budget = optimizer.time_budget_s if time_budget_s is None else time_budget_s
     started = time.perf_counter()
@@ -110,8 +159,8 @@ def optimize(
     initial_law = evaluator.motion_law  # an s_curve law is bound to the nominal path now
     law_history = None
     law_interrupted = False
-    if optimizer.motion_law is not None:
-        m = optimizer.motion_law
+    if law_spec is not None and not jointly:
+        m = law_spec
         law_run = law_search(
             evaluator, initial, m.nodes, m.iterations, m.initial_step, min_step, deadline
         )
@@ -135,7 +184,7 @@ def optimize(
     if law_interrupted:
         run.stopped_by = StopReason.INTERRUPTED
     else:
-        run.execute(METHODS[method][0], evaluator, config)
+        run.execute(function, evaluator, config)
     return record(run, envelopes=True)
 
 
@@ -171,6 +220,7 @@ def _result(
         duration_s=best.trajectory.duration,
         sample_rate_hz=scenario.sample_rate_hz,
         stopped_by=run.stopped_by,
+        notes=list(run.notes),
         initial_trajectory=initial.trajectory,
         initial_via_points=via_points_of(robot, volumes, initial),
         initial_feasibility=initial.feasibility,

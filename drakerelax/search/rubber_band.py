@@ -30,6 +30,10 @@ class RubberBandSettings:
     initial_step: float = 0.25  #: fraction of each coordinate's range
     min_step: float = 1e-3  #: stop when every step is below this fraction
     repeat_moves: bool = True  #: repeat a kept move while it pays
+    #: "sweep": halve every step after a sweep that improved nothing (Algorithm 1);
+    #: "per_coordinate": halve each coordinate's step after a sweep in which *its*
+    #: moves did not pay, so a coordinate that keeps paying keeps its stride.
+    step_rule: str = "sweep"
 
 
 def _move(run, evaluator, volume, i, j, step, repeat):
@@ -76,8 +80,9 @@ def rubber_band(evaluator, start, settings, run):
     ranges = [v.upper - v.lower for v in volumes]
     steps = [settings.initial_step * r for r in ranges]
     min_step = settings.min_step
+    per_coordinate = settings.step_rule == "per_coordinate"
     for _ in range(settings.iterations):
-        improved = False
+        paid = [np.zeros(len(r), bool) for r in ranges]
         for i, volume in enumerate(volumes):
             for j in range(volume.num_parameters):
                 if steps[i][j] < min_step * ranges[i][j] or ranges[i][j] == 0:
@@ -86,12 +91,16 @@ def rubber_band(evaluator, start, settings, run):
                     if _move(
                         run, evaluator, volume, i, j, sign * steps[i][j], settings.repeat_moves
                     ):
-                        improved = True
+                        paid[i][j] = True
                         break
         run.end_iteration()
-        if not improved:
+        if per_coordinate:
+            steps = [np.where(p, s, 0.5 * s) for s, p in zip(steps, paid)]
+        elif not any(p.any() for p in paid):
             steps = [s * 0.5 for s in steps]
-            if all(np.all((s < min_step * r) | (r == 0)) for s, r in zip(steps, ranges)):
-                run.stopped_by = StopReason.MIN_STEP
-                break
+        else:
+            continue
+        if all(np.all((s < min_step * r) | (r == 0)) for s, r in zip(steps, ranges)):
+            run.stopped_by = StopReason.MIN_STEP
+            break
     return run.best, run.history

@@ -38,4 +38,4 @@ motion_law:
   trapezoidal: {duration: 10.0, accel_fraction: 0.2, nodes: 11}
 cost: max_joint_jerk
 sample_rate_hz: 250
-optimizer: {iterations: 10, initial_step: 0.25}
+optimizer: {method: rubber_band, iterations: 10, initial_step: 0.25}   # the paper's table

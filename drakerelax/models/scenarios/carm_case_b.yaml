@@ -41,6 +41,7 @@ motion_law:
 cost: max_joint_jerk
 sample_rate_hz: 250
 optimizer:
+  method: rubber_band   # the paper's table
   iterations: 10
   initial_step: 0.25
   motion_law: {nodes: 11, iterations: 50, initial_step: 0.25}

@@ -1,0 +1,360 @@
+"""``minimax``: sequential linear programming over all via-volume coordinates (and the law).
+
+The rubber band moves one coordinate at a time and stalls on the max-jerk cost, whose
+maximum switches between samples and joints as the path moves (a non-smooth function of
+u); on the C-arm case, escaping the wrist's near-singular passage needs several
+via-points tilted together. This method linearises the *individual* jerk samples
+instead of their maximum and solves, at each iteration, the epigraph LP
+
+    minimise t  over (d, t)
+    subject to  |q⃛_k + J_k d| ≤ t             the jerk samples (k, joint)
+                lo ≤ x_k + X_k d ≤ hi          near-active q, q̇, q̈ limit samples
+                the volume parameter sets       box + inner polygon of every disk/ball
+                monotone law nodes              (when the law is optimised jointly)
+                |d| ≤ Δ                         trust region, d scaled by coordinate range
+
+with forward-difference Jacobians: one column per free coordinate, each changing one
+via-point (one IK) or one law node (no IK). scipy's HiGHS solves the LPs. Constraint
+generation keeps them small: the LP starts from the time-local peaks of the signed
+jerk within ``active_fraction`` of the maximum (and the rows that bound the previous
+LP), then adds every peak the step would push above t and solves again, so the result
+is the LP over all samples. A step is kept only when the *true* re-evaluated cost drops
+and the candidate keeps the limits (when the start did); Δ grows after a good step at
+the box's edge and shrinks after a bad one (a rejected step re-uses the Jacobian, so it
+costs one evaluation).
+
+Honest stopping figures. Below about 1 % the max-jerk cost is noisy in the parameters:
+its arg-max jumps between samples, and the IK tolerance and the dense arc-length
+re-spline perturb single samples, so a step of 0.05 % of a range can move it ≈ 1 % near
+the optimum. The method therefore never differences the cost, only each jerk *sample*,
+which is far smoother; on the case study a step of 0.1 % of a range (``fd_step``) gave
+better Jacobians than 0.5 %. The acceptance test always uses the true cost, so Jacobian
+noise costs rejected steps, never a wrong answer. The trust-region floor (1e-4, ten
+times below the FD step) and the gain floor (0.1 % over 6 iterations) stop the search
+where the model is noise-dominated and the true cost can no longer rank the steps.
+
+Costs other than ``max_joint_jerk`` get a smooth model on the same Jacobian, and the
+run says so in its notes: Gauss–Newton steps (SLSQP) for ``rms_joint_jerk``, linear
+trust-region steps (LP) on the cost gradient for any other callable.
+"""
+
+import functools
+import math
+
+import numpy as np
+from scipy.optimize import linprog, minimize
+
+from drakerelax.costs import max_joint_jerk, rms_joint_jerk
+from drakerelax.errors import DrakeRelaxError, StopReason
+from drakerelax.motion import Nodes, nodes_from
+from drakerelax.scenario.schema import MinimaxSettings
+from drakerelax.search.core import Run, Stop
+from drakerelax.search.parameter_sets import StepSpace
+
+
+def _limit_rows(evaluation, robot, fraction):
+    """(kind, flat index, lower, upper) of the limit samples near their bounds."""
+    s = evaluation.samples
+    span = robot.position_upper - robot.position_lower
+    lower, upper = robot.position_lower, robot.position_upper
+    near = [
+        ("q", lower, upper, (s.q < lower + fraction * span) | (s.q > upper - fraction * span)),
+        (
+            "qd",
+            -robot.velocity_limits,
+            robot.velocity_limits,
+            np.abs(s.qd) > (1 - fraction) * robot.velocity_limits,
+        ),
+        (
+            "qdd",
+            -robot.acceleration_limits,
+            robot.acceleration_limits,
+            np.abs(s.qdd) > (1 - fraction) * robot.acceleration_limits,
+        ),
+    ]
+    rows = []
+    for kind, low, high, mask in near:
+        flat = np.flatnonzero(mask.ravel())
+        joint = flat % s.q.shape[1]
+        rows.append((kind, flat, low[joint], high[joint]))
+    return rows
+
+
+def _values(evaluation, limits):
+    """All jerk samples (flat) and the selected limit samples of an evaluation."""
+    s = evaluation.samples
+    return s.qddd.ravel().copy(), [getattr(s, kind).ravel()[flat] for kind, flat, _, _ in limits]
+
+
+def _peaks(values, mask):
+    """Flat indices (into the (N, nq) grid) of the samples in ``mask`` that are local
+    maxima in time of ``values``: neighbouring samples of one joint are nearly the same
+    LP row, so the peaks carry the constraint at a fraction of the rows."""
+    padded = np.pad(values, ((1, 1), (0, 0)), constant_values=-np.inf)
+    peak = (values >= padded[:-2]) & (values >= padded[2:]) & mask
+    return np.flatnonzero(peak.ravel())
+
+
+class _Model:
+    """The linearisation at one evaluation: jerk and limit samples and their Jacobians."""
+
+    def __init__(self, limits, j0, l0, J, L, g, frozen):
+        self.limits, self.j0, self.l0, self.J, self.L, self.g = limits, j0, l0, J, L, g
+        self.frozen = frozen
+
+
+class _Minimax:
+    """One SLP run; see the module docstring."""
+
+    def __init__(self, evaluator, run, settings, space, law):
+        self.evaluator, self.run, self.settings = evaluator, run, settings
+        self.space, self.law = space, law
+        self.first_evaluation = evaluator.evaluations
+        self.rows = None  # jerk rows that bound the last LP: they seed the next
+
+    def spend(self):
+        self.run.check_time()
+        used = self.evaluator.evaluations - self.first_evaluation
+        if used + 1 > self.settings.max_evaluations:
+            raise Stop(StopReason.EVALUATIONS)
+
+    def evaluate(self, u, law, base):
+        if law is None:
+            return self.evaluator.evaluate(u, base=base)
+        self.evaluator.motion_law = law  # restored by run() whatever happens
+        return self.evaluator.evaluate(u, base=base)
+
+    def jacobian(self, base):
+        """Values at ``base`` and their forward differences, one column per variable."""
+        space, settings = self.space, self.settings
+        limits = _limit_rows(base, self.evaluator.robot, settings.limit_fraction)
+        j0, l0 = _values(base, limits)
+        J = np.zeros((j0.size, space.n))
+        L = [np.zeros((v.size, space.n)) for v in l0]
+        g = np.zeros(space.n)
+        frozen = np.zeros(space.n, bool)
+        for k in range(space.n):
+            column = None
+            for h in space.fd_signs(base.u, k, settings.fd_step):
+                self.spend()
+                d = np.zeros(space.n)
+                d[k] = h
+                try:
+                    u, law_k = space.apply(base.u, self.law, d)
+                    if k < space.n_path:
+                        i = space.coords[k][0]
+                        trial = self.evaluate(u, None, base)
+                        if np.max(np.abs(trial.q[i] - base.q[i])) > settings.branch_tol:
+                            continue  # the IK jumped branch: not a derivative
+                        step = space.step_of(k, base.u, u)
+                    else:
+                        trial, step = self.evaluator.evaluate_motion_law(law_k, base), h
+                except DrakeRelaxError:
+                    continue  # unreachable, or a law that is no longer monotone
+                if abs(step) > 1e-3 * settings.fd_step:
+                    column = (trial, step)
+                    break
+            if column is None:
+                frozen[k] = True  # a zero column: keep the coordinate still this step
+                continue
+            trial, step = column
+            jt, lt = _values(trial, limits)
+            J[:, k] = (jt - j0) / step
+            for m in range(len(L)):
+                L[m][:, k] = (lt[m] - l0[m]) / step
+            g[k] = (trial.cost - base.cost) / step
+        return _Model(limits, j0, l0, J, L, g, frozen)
+
+    def constraints(self, model, current, delta):
+        """Bounds and all inequality rows (parameter sets and linearised limits)."""
+        lo, hi, A, b = self.space.constraints(current.u, self.law, delta)
+        lo[model.frozen], hi[model.frozen] = 0.0, 0.0
+        for Lm, v, (_, _, low, high) in zip(model.L, model.l0, model.limits):
+            if v.size:
+                A = np.vstack([A, Lm, -Lm])
+                b = np.concatenate([b, high - v, v - low])
+        return lo, hi, A, b
+
+    def epigraph_step(self, model, lo, hi, A, b):
+        """min t s.t. ±(j0 + J d) ≤ t, by constraint generation; (d, predicted cost)."""
+        settings, j0, J = self.settings, model.j0, model.J
+        nq = self.run.best.samples.qddd.shape[1]
+        signed = np.concatenate([j0, -j0])
+
+        def peaks(values, level):
+            grid = values.reshape(2, -1, nq)
+            return np.concatenate(
+                [_peaks(grid[0], grid[0] > level), j0.size + _peaks(grid[1], grid[1] > level)]
+            )
+
+        rows = peaks(signed, (1 - settings.active_fraction) * np.max(signed))
+        if self.rows is not None:
+            rows = np.union1d(rows, self.rows).astype(int)
+        n = J.shape[1]
+        c = np.zeros(n + 1)
+        c[-1] = 1.0
+        bounds = list(zip(lo, hi)) + [(0, None)]
+        fixed = np.hstack([A, np.zeros((len(b), 1))])
+        for _ in range(settings.max_rounds):
+            sign = np.where(rows < j0.size, 1.0, -1.0)[:, None]
+            A_ub = np.vstack(
+                [np.hstack([sign * J[rows % j0.size], -np.ones((rows.size, 1))]), fixed]
+            )
+            b_ub = np.concatenate([-signed[rows], b])
+            res = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
+            if res.status != 0:
+                return None
+            d, t = res.x[:-1], res.x[-1]
+            linear = j0 + J @ d
+            model_signed = np.concatenate([linear, -linear])
+            missing = peaks(model_signed, t * (1 + 1e-9) + 1e-12)
+            if missing.size == 0:
+                break
+            # The worst missing peaks first, so the rounds stay few and small.
+            order = np.argsort(-model_signed[missing])[: settings.rows_per_round]
+            rows = np.union1d(rows, missing[order])
+        # Only the rows near binding seed the next LP, so the set does not grow.
+        self.rows = rows[model_signed[rows] >= (1 - settings.active_fraction) * t]
+        return d, float(np.max(np.abs(linear)))
+
+    def smooth_step(self, model, lo, hi, A, b, current):
+        """A trust-region step of a smooth model: Gauss–Newton on the jerk samples for
+        ``rms_joint_jerk``, the linear model of the cost otherwise."""
+        j0, J = model.j0, model.J
+        if self.evaluator.cost is rms_joint_jerk:
+
+            def mean_square(d):
+                r = j0 + J @ d
+                return r @ r / r.size, 2 * J.T @ r / r.size
+
+            constraints = (
+                [{"type": "ineq", "fun": lambda d: b - A @ d, "jac": lambda d: -A}]
+                if len(b)
+                else []
+            )
+            res = minimize(
+                mean_square,
+                np.zeros(J.shape[1]),
+                jac=True,
+                method="SLSQP",
+                bounds=list(zip(lo, hi)),
+                constraints=constraints,
+            )
+            scale = current.cost / math.sqrt(max(j0 @ j0 / j0.size, 1e-300))
+            return res.x, scale * math.sqrt(max(mean_square(res.x)[0], 0.0))
+        res = linprog(
+            model.g,
+            A_ub=A if len(b) else None,
+            b_ub=b if len(b) else None,
+            bounds=list(zip(lo, hi)),
+            method="highs",
+        )
+        return (res.x, current.cost + model.g @ res.x) if res.status == 0 else None
+
+    def iterate(self, current):
+        """The SLP loop from ``current``; returns when a stop is raised."""
+        settings, run = self.settings, self.run
+        epigraph = self.evaluator.cost is max_joint_jerk
+        require_feasible = run.require_feasible
+        delta, model = settings.trust_region, None
+        for _ in range(settings.iterations):
+            if model is None:
+                model = self.jacobian(current)
+            self.spend()
+            lo, hi, A, b = self.constraints(model, current, delta)
+            outcome = (
+                self.epigraph_step(model, lo, hi, A, b)
+                if epigraph
+                else self.smooth_step(model, lo, hi, A, b, current)
+            )
+            candidate, predicted = None, None
+            if outcome is not None:
+                d, predicted = outcome
+                try:
+                    u, law = self.space.apply(current.u, self.law, d)
+                    candidate = self.evaluate(u, law if self.law is not None else None, current)
+                except DrakeRelaxError:
+                    candidate = None
+                finally:
+                    if self.law is not None:
+                        self.evaluator.motion_law = self.law
+            if (
+                candidate is not None
+                and candidate.cost < current.cost
+                and (candidate.feasibility.ok or not require_feasible)
+            ):
+                ratio = (current.cost - candidate.cost) / max(current.cost - predicted, 1e-300)
+                at_edge = np.max(np.abs(d)) > 0.9 * delta
+                current, model = candidate, None
+                run.offer(candidate)
+                if self.law is not None:
+                    self.law = current.trajectory.motion_law
+                    self.evaluator.motion_law = self.law
+                if ratio >= 0.75 and at_edge:
+                    delta = min(delta * settings.grow, settings.trust_region_max)
+                elif ratio < 0.25:
+                    delta *= settings.shrink
+            else:
+                delta *= settings.shrink  # the same Jacobian, a smaller box
+            run.end_iteration()
+            if delta < settings.trust_region_min:
+                raise Stop(StopReason.TRUST_REGION)
+            w, history = settings.gain_window, run.history
+            if len(history) > w and history[-1 - w] - history[-1] < (
+                settings.gain_floor * history[-1 - w]
+            ):
+                raise Stop(StopReason.CONVERGED)
+        raise Stop(StopReason.ITERATIONS)
+
+
+def minimax(evaluator, start, settings=None, run=None, law_nodes=0):
+    """Minimise the max joint jerk over all via-volume coordinates (and the law) by SLP.
+
+    Parameters
+    ----------
+    evaluator : Evaluator
+        Its ``motion_law`` is the best path's law on return.
+    start : Evaluation
+        The starting path (normally feasible: a feasible start keeps every step so).
+    settings : MinimaxSettings, optional
+    run : Run, optional
+        Shared bookkeeping (best so far, stops, callback); a new one by default.
+    law_nodes : int
+        Optimise the interior values of a ``nodes`` law of this many nodes jointly with
+        the path (0: the law stays fixed). Another law is first sampled into one.
+
+    Returns
+    -------
+    best : Evaluation
+        Never worse than ``start``.
+    history : list of float
+        Best cost after each iteration, the start's first.
+    """
+    settings = settings or MinimaxSettings()
+    if run is None:  # called on its own: the stops end here
+        run = Run(start, require_feasible=start.feasibility.ok)
+        method = functools.partial(minimax, law_nodes=law_nodes)
+        return run.execute(method, evaluator, settings)
+    if evaluator.cost is not max_joint_jerk:
+        run.notes.append(
+            "the cost is not a maximum: minimax took smooth trust-region steps "
+            + (
+                "(Gauss-Newton, SLSQP)"
+                if evaluator.cost is rms_joint_jerk
+                else "(linear model of the cost, LP)"
+            )
+        )
+    law = None
+    if law_nodes:
+        law = evaluator.motion_law
+        if not (isinstance(law, Nodes) and law.values.size == law_nodes):
+            law = nodes_from(law, law_nodes)
+        evaluator.motion_law = law
+        start = evaluator.evaluate_motion_law(law, start)
+        run.offer(start)
+    search = _Minimax(evaluator, run, settings, StepSpace(evaluator.volumes, law_nodes), law)
+    try:
+        search.iterate(start)
+    finally:
+        evaluator.motion_law = run.best.trajectory.motion_law
+    return run.best, run.history
