@@ -56,3 +56,11 @@ path:
 {chr(10).join(entries)}
 motion_law: {{minimum_jerk: {{duration: {duration}}}}}
 """
+
+
+def fixed_positions(text):
+    """The positions of the ``fixed_pose`` entries of a scenario's YAML text, read from
+    the text itself (not from the volumes built from it)."""
+    from pydrake.common.yaml import yaml_load
+
+    return [entry["fixed_pose"]["position"] for entry in yaml_load(data=text)["path"]]

@@ -65,7 +65,9 @@ def build_robot(spec, base_dir):
         _vec3(r.base_position, "robot.base_position"),
     )
     try:
-        robot = Robot(resolve_model(r.model, base_dir), r.tool_frame, r.base_frame, X_WB=X_WB)
+        robot = Robot(
+            resolve_model(r.model, base_dir), r.tool_frame, r.base_frame, X_WB=X_WB, ik=r.ik
+        )
         if r.acceleration_limits is not None:
             robot.acceleration_limits = robot.check_joint_vector(
                 "robot.acceleration_limits", r.acceleration_limits, positive=True

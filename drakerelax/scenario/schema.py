@@ -24,6 +24,7 @@ class RobotSpec:
     base_frame: str = "base_link"  #: welded to the world
     tool_frame: str = ""  #: G; +z is the approach axis
     q_seed: list[float] = field(default_factory=list)  #: IK warm start of via-point 0
+    ik: str = "auto"  #: via-point IK: auto (closed form when the arm qualifies), analytic, drake
     acceleration_limits: Optional[list[float]] = None  #: rad/s², when the model has none
     jerk_limits: Optional[list[float]] = None  #: rad/s³, for the approach/retract moves
     home: Optional[list[float]] = None  #: rest configuration for approach/retract moves

@@ -54,21 +54,29 @@ def _local(evaluator, start, local, law_nodes, run):
     return sub.best
 
 
-def _budgeted(local, settings, evaluator, first_evaluation):
-    """The local settings with what is left of the global evaluation budget."""
+def _budgeted(local, settings, evaluator, first_evaluation, runs):
+    """The local settings of one of ``runs`` local runs: an equal share of the global
+    evaluation budget (so a run's result does not depend on the runs before it, and
+    sequential and parallel restarts agree), and no more than what is left."""
     left = settings.max_evaluations - (evaluator.evaluations - first_evaluation)
     if left <= 0:
         raise Stop(StopReason.EVALUATIONS)
-    return MinimaxSettings(**{**vars(local), "max_evaluations": min(local.max_evaluations, left)})
+    share = min(local.max_evaluations, settings.max_evaluations // runs, left)
+    return MinimaxSettings(**{**vars(local), "max_evaluations": share})
 
 
 def _restarts(evaluator, start, settings, run, local, law_nodes, executor, scenario):
     first = evaluator.evaluations
     initial_law = evaluator.motion_law
     starts = random_starts(evaluator.volumes, settings.restarts, settings.shrink, settings.seed)
-    if executor is not None and scenario is not None and starts:
-        return _restarts_on(
-            executor, evaluator, start, settings, run, local, law_nodes, starts, scenario
+    runs = len(starts) + 1
+    if executor is not None and starts:
+        if scenario is not None and scenario.spec is not None:
+            share = _budgeted(local, settings, evaluator, first, runs)
+            return _restarts_on(executor, evaluator, start, run, share, law_nodes, starts, scenario)
+        run.notes.append(
+            "global: restarts ran in this process: a scenario built in Python "
+            "cannot be rebuilt in a worker"
         )
     skipped = 0
     for u in [None] + starts:
@@ -84,9 +92,8 @@ def _restarts(evaluator, start, settings, run, local, law_nodes, executor, scena
             if run.require_feasible and not origin.feasibility.ok:
                 skipped += 1
                 continue
-        best = _local(
-            evaluator, origin, _budgeted(local, settings, evaluator, first), law_nodes, run
-        )
+        share = _budgeted(local, settings, evaluator, first, runs)
+        best = _local(evaluator, origin, share, law_nodes, run)
         run.offer(best)
         run.end_iteration()
     if skipped:
@@ -125,7 +132,7 @@ def _restart_task(scenario_yaml, base_dir, u, law_values, local, law_nodes):
     return [np.array(v) for v in best.u], (law.values if law_nodes else None)
 
 
-def _restarts_on(executor, evaluator, start, settings, run, local, law_nodes, starts, scenario):
+def _restarts_on(executor, evaluator, start, run, local, law_nodes, starts, scenario):
     from drakerelax.scenario import dump_spec
 
     run.offer(_local(evaluator, start, local, law_nodes, run))
@@ -191,11 +198,8 @@ def _cma(evaluator, start, settings, run, local, law_nodes):
         es.tell(points, scores)
         run.end_iteration()
     if settings.polish:
-        run.offer(
-            _local(
-                evaluator, run.best, _budgeted(local, settings, evaluator, first), law_nodes, run
-            )
-        )
+        share = _budgeted(local, settings, evaluator, first, 1)
+        run.offer(_local(evaluator, run.best, share, law_nodes, run))
         run.end_iteration()
 
 

@@ -1,13 +1,26 @@
-"""The rubber-band optimiser, checked against independent computations, never its own
-report: forward kinematics of the result's via configurations, a cost recomputed from
-the trajectory, a path with no freedom."""
+"""Every search method, checked against independent computations, never its own report:
+forward kinematics of the result's via configurations against the volumes as the
+scenario defines them, a cost recomputed from the trajectory, a path with no freedom,
+and the stops (callback, time budget, Ctrl-C) that must keep the best path so far."""
 
 import numpy as np
 import pytest
-from small_case import small_carm_yaml, strict_ur5e_yaml
+from small_case import fixed_positions, small_carm_yaml, strict_ur5e_yaml
 
 import drakerelax as dr
 from drakerelax.trajectory import build_trajectory
+
+#: Every method, with settings small enough for a test.
+METHODS = {
+    "rubber_band": {"iterations": 3},
+    "minimax": {"max_evaluations": 300},
+    "global": {"restarts": 1, "max_evaluations": 400},
+}
+
+#: The small case's arc (tests/small_case.py), as the scenario file defines it.
+ISOCENTER = np.array([1.7, 0.0, 1.0])
+RADIUS, DISTANCE_TOL, ANGLE_TOL = 0.75, 0.02, np.radians(6.0)
+ANGLES = np.radians(np.arange(-30, 31, 10))
 
 
 @pytest.fixture(scope="module")
@@ -15,9 +28,13 @@ def small():
     return dr.scenario_from_yaml(small_carm_yaml())
 
 
-@pytest.fixture(scope="module")
-def small_result(small):
-    return dr.optimize(small, iterations=3)
+@pytest.fixture(scope="module", params=list(METHODS))
+def small_result(request, small):
+    return dr.optimize(small, request.param, **METHODS[request.param])
+
+
+def test_every_method_is_registered():
+    assert set(dr.METHODS) == set(METHODS)
 
 
 def _plant_pose(robot, q):
@@ -29,25 +46,28 @@ def _plant_pose(robot, q):
 
 def test_never_worse_and_history_non_increasing(small_result):
     r = small_result
-    assert r.cost <= r.initial_cost
+    assert r.method in METHODS
+    assert r.cost < r.initial_cost  # every method finds some gain on this arc
     assert r.history[0] == r.initial_cost
     assert r.history[-1] == r.cost
     assert np.all(np.diff(r.history) <= 0)
 
 
 def test_result_via_points_inside_their_volumes_by_fk(small, small_result):
-    for volume, point in zip(small.volumes, small_result.via_points):
+    """Each cone re-derived from the arc's definition: nominal point on the circle at its
+    angle (0 straight below the isocenter, turning about +x), approach axis on the
+    isocenter, distance and angle within the tolerances."""
+    for angle, point in zip(ANGLES, small_result.via_points):
+        nominal = ISOCENTER + RADIUS * np.array([0.0, np.sin(angle), -np.cos(angle)])
         X_WG = _plant_pose(small.robot, point.q)
         p = X_WG.translation()
         z = X_WG.rotation().matrix()[:, 2]
-        r = np.linalg.norm(p - volume.apex)
-        assert volume.radius - volume.distance_tolerance - 1e-5 <= r
-        assert r <= volume.radius + volume.distance_tolerance + 1e-5
-        tilt = np.arccos(np.clip(np.dot(p - volume.apex, volume.direction) / r, -1, 1))
-        assert tilt <= volume.angle_tolerance + 1e-4
-        gaze = np.arccos(np.clip(np.dot(z, (volume.apex - p) / r), -1, 1))
+        r = np.linalg.norm(p - ISOCENTER)
+        assert RADIUS - DISTANCE_TOL - 1e-5 <= r <= RADIUS + DISTANCE_TOL + 1e-5
+        cos_tilt = np.dot(p - ISOCENTER, nominal - ISOCENTER) / (r * RADIUS)
+        assert np.arccos(np.clip(cos_tilt, -1, 1)) <= ANGLE_TOL + 1e-4
+        gaze = np.arccos(np.clip(np.dot(z, (ISOCENTER - p) / r), -1, 1))
         assert gaze <= 1e-4
-        assert volume.contains(X_WG)
 
 
 def test_reported_cost_is_the_cost_of_the_returned_trajectory(small, small_result):
@@ -65,29 +85,33 @@ def test_path_with_fixed_poses_only_keeps_its_cost():
     robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0")
     text = strict_ur5e_yaml(robot, count=5, duration=3.0)
     scenario = dr.scenario_from_yaml(text)
-    result = dr.optimize(scenario, iterations=3)
-    assert result.cost == result.initial_cost
-    assert result.history == [result.initial_cost] * len(result.history)
-    for volume, point in zip(scenario.volumes, result.via_points):
+    for method, settings in METHODS.items():
+        result = dr.optimize(scenario, method, **settings)
+        assert result.cost == result.initial_cost, method
+        assert result.history == [result.initial_cost] * len(result.history)
+    for position, point in zip(fixed_positions(text), result.via_points):
         X = _plant_pose(robot, point.q)
-        assert np.linalg.norm(X.translation() - volume.position) <= 1e-5
+        assert np.linalg.norm(X.translation() - position) <= 1e-5
 
 
-def test_callback_stop_iteration_returns_best_so_far(small):
+@pytest.mark.parametrize("method", list(METHODS))
+def test_callback_stop_iteration_returns_best_so_far(small, method):
     seen = []
 
     def callback(intermediate):
         seen.append(intermediate.cost)
         raise StopIteration
 
-    result = dr.optimize(small, iterations=5, callback=callback)
+    result = dr.optimize(small, method, callback=callback)
     assert result.stopped_by == "callback"
     assert result.iterations == 1
     assert result.cost == seen[0] <= result.initial_cost
 
 
-def test_time_budget_returns_best_so_far(small):
-    result = dr.optimize(small, iterations=1000, time_budget_s=0.3)
+@pytest.mark.parametrize("method", list(METHODS))
+def test_time_budget_returns_best_so_far(small, method):
+    endless = {"iterations": 100_000} if method == "rubber_band" else {}
+    result = dr.optimize(small, method, time_budget_s=0.3, **endless)
     assert result.stopped_by == "time_budget"
     assert result.cost <= result.initial_cost
     q_via = np.array([p.q for p in result.via_points])
@@ -95,14 +119,15 @@ def test_time_budget_returns_best_so_far(small):
     assert np.max(np.abs(rebuilt.sample(250).qddd)) == pytest.approx(result.cost, rel=1e-9)
 
 
-def test_keyboard_interrupt_keeps_best(small):
+@pytest.mark.parametrize("method", list(METHODS))
+def test_keyboard_interrupt_keeps_best(small, method):
     calls = []
 
     def interrupt(intermediate):
         calls.append(1)
         raise KeyboardInterrupt
 
-    result = dr.optimize(small, iterations=5, callback=interrupt)
+    result = dr.optimize(small, method, callback=interrupt)
     assert result.stopped_by == "interrupted"
     assert result.cost <= result.initial_cost
 
@@ -144,11 +169,19 @@ def test_scenario_from_python_parts_with_a_custom_cost():
     scenario = dr.Scenario.from_parts(
         robot, q0, volumes, dr.MinimumJerk(2.0), name="seam", cost=peak_speed
     )
-    result = dr.optimize(scenario, iterations=2)
+    result = dr.optimize(scenario, "minimax", max_evaluations=200)
     assert result.cost_name == "peak_speed"
+    assert any("not a maximum" in note for note in result.notes)
     q_via = np.array([p.q for p in result.via_points])
     rebuilt = build_trajectory(robot, q_via, scenario.motion_law, scenario.sample_rate_hz)
     assert peak_speed(rebuilt.sample(250)) == pytest.approx(result.cost, rel=1e-12)
     assert result.cost <= result.initial_cost
     with pytest.raises(dr.ScenarioError, match="q_seed"):
         dr.Scenario.from_parts(robot, q0[:3], volumes, dr.MinimumJerk(2.0))
+
+
+def test_unknown_method_or_setting_is_a_clear_error(small):
+    with pytest.raises(dr.DrakeRelaxError, match=r"unknown method 'simplex' \(known: "):
+        dr.optimize(small, "simplex")
+    with pytest.raises(dr.DrakeRelaxError, match=r"unknown setting 'max_evals' for method"):
+        dr.optimize(small, "minimax", max_evals=10)
