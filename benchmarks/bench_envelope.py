@@ -6,7 +6,7 @@ iterations=N)`` (envelopes included) and, on each run's result, the two envelope
 on their own (median of ``--calls`` repeats), and prints the envelope's share of the
 run without it. Target: ≤ 10 %.
 
-    /work/venv/bin/python benchmarks/bench_envelope.py [--repeats 3] [--iterations 10]
+    .venv/bin/python benchmarks/bench_envelope.py [--repeats 3] [--iterations 10]
 """
 
 import argparse

@@ -24,7 +24,7 @@ headline since the machine may be shared and noisy.
 
 Run::
 
-    /work/venv/bin/python benchmarks/bench_evaluate.py [--repeats 300] [--delta 0.01]
+    .venv/bin/python benchmarks/bench_evaluate.py [--repeats 300] [--delta 0.01]
 """
 
 import argparse
@@ -97,7 +97,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
 
     sc = dr.load_scenario(dr.bundled_scenario(args.scenario))
-    ev = Evaluator(sc.robot, sc.volumes, sc.motion_law, sc.cost, sc.sample_rate_hz, sc.q_seed)
+    ev = Evaluator.of(sc)
     t0 = time.perf_counter()
     base = ev.initial()
     initial_ms = (time.perf_counter() - t0) * 1e3

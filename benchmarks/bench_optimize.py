@@ -17,7 +17,7 @@ Target: case A, 10 iterations, in at most 10 s wall time.
 
 Run::
 
-    /work/venv/bin/python benchmarks/bench_optimize.py [--case A|B|both] [--repeats 3]
+    .venv/bin/python benchmarks/bench_optimize.py [--case A|B|both] [--repeats 3]
 """
 
 import argparse

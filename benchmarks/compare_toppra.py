@@ -6,7 +6,7 @@ time-optimal law is sampled at 1 kHz and judged by the grid check: the largest r
 |q̇| to its limit and of |q̈| to its limit (1.0 = exactly touching; above = a violation of
 that size). Also printed: the minimum duration and the wall time per call.
 
-    /work/venv/bin/python benchmarks/compare_toppra.py
+    .venv/bin/python benchmarks/compare_toppra.py
 """
 
 import logging
@@ -67,17 +67,10 @@ def drake(trajectory, robot, n, discretization):
 def main():
     scenario = dr.load_scenario(dr.bundled_scenario("carm_case_a"))
     robot = scenario.robot
-    evaluator = Evaluator(
-        robot,
-        scenario.volumes,
-        scenario.motion_law,
-        scenario.cost,
-        scenario.sample_rate_hz,
-        scenario.q_seed,
-    )
+    evaluator = Evaluator.of(scenario)
     paths = {
         "initial": evaluator.initial().trajectory,
-        "1 iteration": dr.optimize(scenario, iterations=1).trajectory,
+        "1 iteration": dr.optimize(scenario, "rubber_band", iterations=1).trajectory,
     }
     solvers = {
         "toppra package (seidel)": lambda tr, n: package(tr, robot, n),

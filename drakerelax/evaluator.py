@@ -68,6 +68,18 @@ class Evaluator:
         self.evaluations = 0
         self.ik_solves = 0
 
+    @classmethod
+    def of(cls, scenario):
+        """The evaluator of a :class:`~drakerelax.scenario.Scenario`'s problem."""
+        return cls(
+            scenario.robot,
+            scenario.volumes,
+            scenario.motion_law,
+            scenario.cost,
+            scenario.sample_rate_hz,
+            scenario.q_seed,
+        )
+
     def nominal_parameters(self):
         return [volume.nominal_parameters for volume in self.volumes]
 

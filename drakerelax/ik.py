@@ -1,7 +1,15 @@
-"""Via-point inverse kinematics with Drake's ``InverseKinematics`` (paper §4.1: IK at
-via-points only).
+"""Via-point inverse kinematics (paper §4.1: IK at via-points only): the closed form of
+:class:`~drakerelax.robot.OrthoParallelIK` when the arm qualifies, else Drake's
+``InverseKinematics`` (``Robot.ik`` chooses: "auto", "analytic" or "drake").
 
-The volume's own constraints go in hard; the target pose ``pose(u)`` goes in as a tight
+The closed form takes the branch within the joint limits nearest the warm start (in
+joint distance scaled by the velocity limits), so it stays on the warm start's branch.
+
+Drake first tries a program built once per robot: the joint limits and the target pin
+below, re-targeted for each pose, solved by NLopt's SLSQP (~4x faster than building and
+solving with SNOPT; NLopt fails on the volumes' one-sided constraints with infinite
+bounds, and the pin alone implies membership). When that fails, the full program: the
+volume's own constraints go in hard; the target pose ``pose(u)`` goes in as a tight
 constraint. Orientation equalities in Drake (orientation, angle-between-vectors, gaze)
 are bounds on a cosine, whose gradient vanishes exactly at an equality, and SNOPT then
 stops up to 1e-3 rad away. So the target pose is pinned instead by three points of the
@@ -14,11 +22,12 @@ Every solution is re-checked by forward kinematics against the volume; a failure
 """
 
 import math
+import weakref
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
-from pydrake.solvers import IpoptSolver, SnoptSolver
+from pydrake.solvers import IpoptSolver, NloptSolver, SnoptSolver, SolverOptions
 
 from drakerelax.errors import IKError
 
@@ -64,26 +73,13 @@ def _solve(robot, volume, X_WT, q_initial, index, pin):
     ik = InverseKinematics(plant, with_joint_limits=True)
     if volume is not None:
         volume.add_constraints(ik, frame_G, frame_W)
-    tol, lever = PIN_TOL_M, _LEVER_M
-    ik.AddPositionConstraint(frame_G, np.zeros(3), frame_W, X_WT, np.full(3, -tol), np.full(3, tol))
     if pin:
-        ik.AddPositionConstraint(
-            frame_G,
-            np.array([0.0, 0.0, lever]),
-            frame_W,
-            X_WT,
-            np.array([-tol, -tol, 0.0]),
-            np.array([tol, tol, 2 * lever]),
-        )
-        ik.AddPositionConstraint(
-            frame_G,
-            np.array([lever, 0.0, 0.0]),
-            frame_W,
-            X_WT,
-            np.array([0.0, -tol, -lever]),
-            np.array([2 * lever, tol, lever]),
-        )
+        _add_pin(ik, frame_G, frame_W, X_WT)
     else:
+        tol = PIN_TOL_M
+        ik.AddPositionConstraint(
+            frame_G, np.zeros(3), frame_W, X_WT, np.full(3, -tol), np.full(3, tol)
+        )
         ik.AddOrientationConstraint(
             frame_W, X_WT.rotation(), frame_G, RotationMatrix(), _ROUGH_ANGLE_RAD
         )
@@ -93,6 +89,93 @@ def _solve(robot, volume, X_WT, q_initial, index, pin):
     except RuntimeError as error:  # Drake reports numerical trouble by raising
         raise IKError(index, f"solver error: {str(error).splitlines()[0]}") from None
     return result, np.asarray(result.GetSolution(ik.q()), float), prog
+
+
+def _add_pin(ik, frame_G, frame_W, X_WT):
+    """Pin G to X_WT by three of its points measured in T; returns the bindings."""
+    tol, lever = PIN_TOL_M, _LEVER_M
+    return [
+        ik.AddPositionConstraint(
+            frame_G, np.zeros(3), frame_W, X_WT, np.full(3, -tol), np.full(3, tol)
+        ),
+        ik.AddPositionConstraint(
+            frame_G,
+            np.array([0.0, 0.0, lever]),
+            frame_W,
+            X_WT,
+            np.array([-tol, -tol, 0.0]),
+            np.array([tol, tol, 2 * lever]),
+        ),
+        ik.AddPositionConstraint(
+            frame_G,
+            np.array([lever, 0.0, 0.0]),
+            frame_W,
+            X_WT,
+            np.array([0.0, -tol, -lever]),
+            np.array([2 * lever, tol, lever]),
+        ),
+    ]
+
+
+class _PinnedProgram:
+    """The joint limits and the target pin, built once per robot and re-targeted: only
+    the pin's three bindings are replaced for each pose."""
+
+    def __init__(self, robot):
+        self.robot = weakref.proxy(robot)  # the cache is keyed by the robot
+        self.ik = InverseKinematics(robot.plant, with_joint_limits=True)
+        self.prog = self.ik.get_mutable_prog()
+        self.pin = []
+
+    def solve(self, X_WT, q_initial):
+        """The configuration found, or None when NLopt fails."""
+        for binding in self.pin:
+            self.prog.RemoveConstraint(binding)
+        frame_W = self.robot.plant.world_frame()
+        self.pin = _add_pin(self.ik, self.robot.tool_frame, frame_W, X_WT)
+        try:
+            result = _NLOPT.Solve(self.prog, q_initial, _NLOPT_OPTIONS)
+        except RuntimeError:
+            return None
+        q = np.asarray(result.GetSolution(self.ik.q()), float)
+        return q if result.is_success() and np.all(np.isfinite(q)) else None
+
+
+def _pinned_solve(robot, volume, X_WT, q_initial):
+    """The fast Drake path: a checked configuration, or None (then the full program)."""
+    if not _NLOPT_OK:
+        return None
+    program = _PINNED.get(robot)
+    if program is None:
+        program = _PINNED[robot] = _PinnedProgram(robot)
+    q = program.solve(X_WT, q_initial)
+    if q is None or _why_not(robot, volume, q):
+        return None
+    return q
+
+
+def _why_not(robot, volume, q):
+    """Why ``q`` is no answer for ``volume`` (the exact re-check), or ''."""
+    if not robot.within_position_limits(q, tol=1e-9):
+        return "solution outside the joint limits"
+    why = volume.why_outside(robot.tool_pose(q))
+    return f"IK solution leaves the via-volume: {why}" if why else ""
+
+
+def _no_branch(analytic, X_WT):
+    """Why the closed form found no branch for the pose X_WT, in words."""
+    where = f"pose at {np.round(X_WT.translation(), 4).tolist()}"
+    if np.isnan(analytic.solve_all(X_WT)).all():
+        return f"{where} is out of the arm's reach on every IK branch"
+    return f"every IK branch of the {where} puts a joint outside its limits"
+
+
+_NLOPT = NloptSolver()
+_NLOPT_OK = _NLOPT.available() and _NLOPT.enabled()
+_NLOPT_OPTIONS = SolverOptions()
+_NLOPT_OPTIONS.SetOption(_NLOPT.solver_id(), NloptSolver.AlgorithmName(), "LD_SLSQP")
+#: One pinned program per robot (dropped with the robot).
+_PINNED = weakref.WeakKeyDictionary()
 
 
 def _solver():
@@ -129,6 +212,24 @@ def solve_via_point(robot, volume, u, q_initial, index):
     """
     q_initial = np.clip(np.asarray(q_initial, float), robot.position_lower, robot.position_upper)
     X_WT = volume.pose(u)
+    analytic = robot.analytic_ik if robot.ik != "drake" else None
+    if analytic is not None:
+        q = analytic.nearest(X_WT, q_initial)
+        if q is None:
+            raise IKError(index, _no_branch(analytic, X_WT))
+    else:
+        q = _pinned_solve(robot, volume, X_WT, q_initial)
+        if q is not None:
+            return q
+        q = _snopt_solve(robot, volume, X_WT, q_initial, index)
+    why = _why_not(robot, volume, q)
+    if why:
+        raise IKError(index, why)
+    return q
+
+
+def _snopt_solve(robot, volume, X_WT, q_initial, index):
+    """The full program (volume constraints, pin; an approach in steps on failure)."""
     result, q, prog = _solve(robot, volume, X_WT, q_initial, index, pin=True)
     if not result.is_success():
         q_near = _approach(robot, X_WT, q_initial, index)
@@ -142,9 +243,4 @@ def solve_via_point(robot, volume, u, q_initial, index):
             f"{result.get_solution_result().name} from the warm start"
             f"{detail}; pose at {np.round(X_WT.translation(), 4).tolist()}",
         )
-    if not robot.within_position_limits(q, tol=1e-9):
-        raise IKError(index, "solution outside the joint limits")
-    why = volume.why_outside(robot.tool_pose(q))
-    if why:
-        raise IKError(index, f"IK solution leaves the via-volume: {why}")
     return q

@@ -1,7 +1,9 @@
-"""Shared fixtures: the two robots, the case-A C-arm arc and its initial IK solutions."""
+"""Shared fixtures: the two robots, the small C-arm arc, the case-A arc and its initial IK
+solutions."""
 
 import numpy as np
 import pytest
+from small_case import small_carm_yaml
 
 import drakerelax as dr
 from drakerelax.evaluator import Evaluator
@@ -21,6 +23,12 @@ def carm():
 @pytest.fixture(scope="module")
 def ur5e():
     return dr.Robot(UR5E_URL, "tool0")
+
+
+@pytest.fixture(scope="module")
+def small():
+    """The small C-arm arc of tests/small_case.py: 7 cones from −30° to +30°, T = 4 s."""
+    return dr.scenario_from_yaml(small_carm_yaml())
 
 
 @pytest.fixture(scope="session")
@@ -47,14 +55,7 @@ def motion_law(case_a):
 @pytest.fixture(scope="session")
 def initial(case_a):
     """The nominal path: every via-volume at u = 0, IK chained from q_seed."""
-    evaluator = Evaluator(
-        case_a.robot,
-        case_a.volumes,
-        case_a.motion_law,
-        case_a.cost,
-        case_a.sample_rate_hz,
-        case_a.q_seed,
-    )
+    evaluator = Evaluator.of(case_a)
     return evaluator.initial()
 
 

@@ -46,11 +46,6 @@ class Restricted(ViaVolume):
         self.volume.add_constraints(ik, frame_G, frame_W)
 
 
-@pytest.fixture(scope="module")
-def small():
-    return dr.scenario_from_yaml(small_carm_yaml())
-
-
 def evaluator_of(scenario, volumes=None):
     return dr.Evaluator(
         scenario.robot,

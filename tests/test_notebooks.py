@@ -15,6 +15,7 @@ def test_the_three_notebooks_exist():
         "01_case_study.ipynb",
         "02_custom_robot.ipynb",
         "03_feasibility.ipynb",
+        "04_search_methods.ipynb",
     ]
 
 

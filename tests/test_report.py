@@ -21,11 +21,6 @@ from drakerelax.errors import DrakeRelaxError
 
 
 @pytest.fixture(scope="module")
-def small():
-    return dr.scenario_from_yaml(small_carm_yaml())
-
-
-@pytest.fixture(scope="module")
 def small_result(small):
     return dr.optimize(small, iterations=1)
 

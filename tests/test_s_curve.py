@@ -106,14 +106,7 @@ def test_from_scenario_tool_speed_by_fk():
     """The law binds to the nominal tool-path length; the tool point's speed along the
     path, re-derived by forward kinematics, stays within max_speed and reaches T."""
     scenario = dr.scenario_from_yaml(s_curve_yaml(4.0, 0.3, 0.5, 2.0))
-    evaluator = Evaluator(
-        scenario.robot,
-        scenario.volumes,
-        scenario.motion_law,
-        scenario.cost,
-        scenario.sample_rate_hz,
-        scenario.q_seed,
-    )
+    evaluator = Evaluator.of(scenario)
     initial = evaluator.initial()
     assert initial.feasibility.ok
     t = np.linspace(0.0, 4.0, 4001)
@@ -127,14 +120,7 @@ def test_from_scenario_tool_speed_by_fk():
 
 def test_from_scenario_impossible_duration():
     scenario = dr.scenario_from_yaml(s_curve_yaml(2.0, 0.3, 0.5, 2.0))
-    evaluator = Evaluator(
-        scenario.robot,
-        scenario.volumes,
-        scenario.motion_law,
-        scenario.cost,
-        scenario.sample_rate_hz,
-        scenario.q_seed,
-    )
+    evaluator = Evaluator.of(scenario)
     with pytest.raises(
         dr.MotionLawError,
         match=r"motion_law\.s_curve\.duration: 2 s is too "

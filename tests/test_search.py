@@ -5,7 +5,7 @@ and the stops (callback, time budget, Ctrl-C) that must keep the best path so fa
 
 import numpy as np
 import pytest
-from small_case import fixed_positions, small_carm_yaml, strict_ur5e_yaml
+from small_case import fixed_positions, strict_ur5e_yaml
 
 import drakerelax as dr
 from drakerelax.trajectory import build_trajectory
@@ -21,11 +21,6 @@ METHODS = {
 ISOCENTER = np.array([1.7, 0.0, 1.0])
 RADIUS, DISTANCE_TOL, ANGLE_TOL = 0.75, 0.02, np.radians(6.0)
 ANGLES = np.radians(np.arange(-30, 31, 10))
-
-
-@pytest.fixture(scope="module")
-def small():
-    return dr.scenario_from_yaml(small_carm_yaml())
 
 
 @pytest.fixture(scope="module", params=list(METHODS))
@@ -135,9 +130,7 @@ def test_keyboard_interrupt_keeps_best(small, method):
 def test_motion_law_search_keeps_ends_and_lowers_cost(small):
     from drakerelax.evaluator import Evaluator
 
-    evaluator = Evaluator(
-        small.robot, small.volumes, small.motion_law, small.cost, small.sample_rate_hz, small.q_seed
-    )
+    evaluator = Evaluator.of(small)
     base = evaluator.initial()
     best, history = dr.optimize_motion_law(evaluator, base, nodes=7, iterations=5)
     law = best.trajectory.motion_law

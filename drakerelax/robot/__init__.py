@@ -1,6 +1,15 @@
 """The robot model: plant and scene graph, frames, limits, batched forward kinematics."""
 
+from drakerelax.robot.analytic_ik import OrthoParallelIK
 from drakerelax.robot.resources import PACKAGE_NAME, add_model, models_dir, resolve_model
-from drakerelax.robot.robot import Robot
+from drakerelax.robot.robot import IK_SOLVERS, Robot
 
-__all__ = ["PACKAGE_NAME", "Robot", "add_model", "models_dir", "resolve_model"]
+__all__ = [
+    "IK_SOLVERS",
+    "PACKAGE_NAME",
+    "OrthoParallelIK",
+    "Robot",
+    "add_model",
+    "models_dir",
+    "resolve_model",
+]

@@ -11,8 +11,12 @@ from pydrake.math import RigidTransform
 from pydrake.planning import RobotDiagramBuilder
 
 from drakerelax.errors import ModelError
+from drakerelax.robot.analytic_ik import OrthoParallelIK
 from drakerelax.robot.chain import chain_poses, serial_chain
 from drakerelax.robot.resources import add_model, resolve_model
+
+#: Via-point IK solvers (``Robot.ik``, the scenario's ``robot.ik``).
+IK_SOLVERS = ("auto", "analytic", "drake")
 
 
 class Robot:
@@ -31,10 +35,20 @@ class Robot:
         those in the model are used; a model without any has none (inf).
     X_WB : RigidTransform, optional
         Pose of the base frame in the world (identity by default).
+    ik : {"auto", "analytic", "drake"}
+        Via-point IK solver: the closed form (:attr:`analytic_ik`) when the arm qualifies
+        ("auto"), always ("analytic"; ModelError saying why when it does not qualify), or
+        Drake's InverseKinematics ("drake").
     """
 
     def __init__(
-        self, model, tool_frame, base_frame="base_link", acceleration_limits=None, X_WB=None
+        self,
+        model,
+        tool_frame,
+        base_frame="base_link",
+        acceleration_limits=None,
+        X_WB=None,
+        ik="auto",
     ):
         #: The model as loaded: a package:// URL or an absolute file path.
         self.model = resolve_model(model)
@@ -77,6 +91,40 @@ class Robot:
         #: rad/s³ (m/s³), for jerk-limited joint moves; none (inf) unless the scenario gives them.
         self.jerk_limits = np.full(self.num_positions, np.inf)
         self._chain = serial_chain(self.plant, self.tool_frame)
+        self.ik = ik
+
+    # -- inverse kinematics -----------------------------------------------------------
+    @property
+    def ik(self):
+        """The via-point IK solver: "auto", "analytic" or "drake"."""
+        return self._ik
+
+    @ik.setter
+    def ik(self, value):
+        if value not in IK_SOLVERS:
+            raise ModelError(f"robot.ik: unknown solver '{value}' (known: {', '.join(IK_SOLVERS)})")
+        if value == "analytic" and self.analytic_ik is None:
+            raise ModelError(f"robot.ik: {self.analytic_ik_reason}")
+        self._ik = value
+
+    @property
+    def analytic_ik(self):
+        """The closed-form :class:`OrthoParallelIK` of this arm, or None when it does not
+        qualify (:attr:`analytic_ik_reason` says why). Built once, on first use."""
+        return self._analytic()[0]
+
+    @property
+    def analytic_ik_reason(self):
+        """Why the arm has no closed-form IK (one line), or None when it has one."""
+        return self._analytic()[1]
+
+    def _analytic(self):
+        if not hasattr(self, "_analytic_cache"):
+            try:
+                self._analytic_cache = (OrthoParallelIK.from_robot(self), None)
+            except ModelError as error:
+                self._analytic_cache = (None, str(error))
+        return self._analytic_cache
 
     # -- construction helpers -------------------------------------------------------
     def _frame(self, key, name):

@@ -101,7 +101,7 @@ class MinimaxSettings:
 
     iterations: int = 500  #: SLP iterations at most
     max_evaluations: int = 4000  #: evaluations at most, Jacobians included
-    trust_region: float = 0.05  #: initial half-width of the box |d| ≤ Δ
+    trust_region: float = 0.02  #: initial half-width of the box |d| ≤ Δ
     trust_region_min: float = 1e-4  #: stop when Δ falls below this
     trust_region_max: float = 0.5
     grow: float = 2.0  #: Δ factor after a good step at the box's edge
@@ -114,6 +114,8 @@ class MinimaxSettings:
     branch_tol: float = 0.3  #: rad: a larger FD jump of a via q is an IK branch flip
     max_rounds: int = 20  #: constraint-generation rounds of one LP
     rows_per_round: int = 200  #: jerk rows added per round
+    recoveries: int = 0  #: on a collapsed trust region, re-linearise this many times ...
+    recovery_fd_factor: float = 4.0  #: ... each with the FD step times this
 
 
 @dataclass

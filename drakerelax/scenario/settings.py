@@ -13,7 +13,7 @@ STEP_RULES = ("sweep", "per_coordinate")
 GLOBAL_STRATEGIES = ("restarts", "cma")
 
 #: Settings that may be zero; every other number of minimax/global must be positive.
-_MAY_BE_ZERO = {"restarts", "seed", "cma_population", "iterations"}
+_MAY_BE_ZERO = {"restarts", "seed", "cma_population", "iterations", "recoveries"}
 
 
 def _check_positive_fields(settings, where):

@@ -147,14 +147,7 @@ def optimize(
     started = time.perf_counter()
     deadline = started + budget if budget else None
 
-    evaluator = Evaluator(
-        scenario.robot,
-        scenario.volumes,
-        scenario.motion_law,
-        scenario.cost,
-        scenario.sample_rate_hz,
-        scenario.q_seed,
-    )
+    evaluator = Evaluator.of(scenario)
     initial = evaluator.initial()
     initial_law = evaluator.motion_law  # an s_curve law is bound to the nominal path now
     law_history = None

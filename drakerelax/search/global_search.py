@@ -110,14 +110,7 @@ def _restart_task(scenario_yaml, base_dir, u, law_values, local, law_nodes):
     from drakerelax.scenario import scenario_from_yaml
 
     scenario = scenario_from_yaml(scenario_yaml, base_dir)
-    evaluator = Evaluator(
-        scenario.robot,
-        scenario.volumes,
-        scenario.motion_law,
-        scenario.cost,
-        scenario.sample_rate_hz,
-        scenario.q_seed,
-    )
+    evaluator = Evaluator.of(scenario)
     if law_values is not None:
         evaluator.motion_law = Nodes(scenario.motion_law.duration, law_values)
     nominal = evaluator.initial()

@@ -111,6 +111,7 @@ class _Minimax:
         self.space, self.law = space, law
         self.first_evaluation = evaluator.evaluations
         self.rows = None  # jerk rows that bound the last LP: they seed the next
+        self.fd_step = settings.fd_step
 
     def spend(self):
         self.run.check_time()
@@ -135,7 +136,7 @@ class _Minimax:
         frozen = np.zeros(space.n, bool)
         for k in range(space.n):
             column = None
-            for h in space.fd_signs(base.u, k, settings.fd_step):
+            for h in space.fd_signs(base.u, k, self.fd_step):
                 self.spend()
                 d = np.zeros(space.n)
                 d[k] = h
@@ -151,7 +152,7 @@ class _Minimax:
                         trial, step = self.evaluator.evaluate_motion_law(law_k, base), h
                 except DrakeRelaxError:
                     continue  # unreachable, or a law that is no longer monotone
-                if abs(step) > 1e-3 * settings.fd_step:
+                if abs(step) > 1e-3 * self.fd_step:
                     column = (trial, step)
                     break
             if column is None:
@@ -257,6 +258,8 @@ class _Minimax:
         epigraph = self.evaluator.cost is max_joint_jerk
         require_feasible = run.require_feasible
         delta, model = settings.trust_region, None
+        recoveries = settings.recoveries
+        window_start = 0  # the gain test looks at the iterations since the last recovery
         for _ in range(settings.iterations):
             if model is None:
                 model = self.jacobian(current)
@@ -298,9 +301,16 @@ class _Minimax:
                 delta *= settings.shrink  # the same Jacobian, a smaller box
             run.end_iteration()
             if delta < settings.trust_region_min:
-                raise Stop(StopReason.TRUST_REGION)
+                if recoveries == 0:
+                    raise Stop(StopReason.TRUST_REGION)
+                # Collapsed on one linearisation: try another (a larger FD step sees past
+                # sample noise and small kinks), from the initial trust region.
+                recoveries -= 1
+                self.fd_step *= settings.recovery_fd_factor
+                delta, model, self.rows = settings.trust_region, None, None
+                window_start = len(run.history)
             w, history = settings.gain_window, run.history
-            if len(history) > w and history[-1 - w] - history[-1] < (
+            if len(history) - window_start > w and history[-1 - w] - history[-1] < (
                 settings.gain_floor * history[-1 - w]
             ):
                 raise Stop(StopReason.CONVERGED)

@@ -40,6 +40,13 @@ def project_disk(u, i, j, radius):
         u[j] *= scale
 
 
+def roll_outside(roll, tolerance, tol_rad):
+    """Words for a roll beyond ±tolerance (rad, with the membership slack), or ""."""
+    if abs(roll) <= tolerance + tol_rad:
+        return ""
+    return f"roll {math.degrees(roll):.4f}° beyond ±{math.degrees(tolerance):.4f}°"
+
+
 @dataclass(frozen=True)
 class Glyph:
     """One piece of a volume's drawing, in world coordinates (m).

@@ -23,6 +23,7 @@ from drakerelax.volumes.base import (
     ViaVolume,
     axis_glyphs,
     project_disk,
+    roll_outside,
 )
 from drakerelax.volumes.meshes import sphere_mesh
 
@@ -100,11 +101,7 @@ class PoseBall(ViaVolume):
         if not self.roll_free:
             R_reference = smallest_rotation(self.R0[:, 2], R[:, 2]) @ self.R0
             roll = roll_about_z(R_reference, R)
-            if abs(roll) > self.roll_tolerance + tol_rad:
-                return (
-                    f"roll {math.degrees(roll):.4f}° beyond ±"
-                    f"{math.degrees(self.roll_tolerance):.4f}°"
-                )
+            return roll_outside(roll, self.roll_tolerance, tol_rad)
         return ""
 
     def add_constraints(self, ik, frame_G, frame_W):

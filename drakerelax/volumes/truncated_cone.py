@@ -9,7 +9,15 @@ from pydrake.math import RigidTransform, RotationMatrix
 from drakerelax._validate import non_negative, positive, unit, vector3
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.geometry import angle_between, roll_about_z, rotation_about
-from drakerelax.volumes.base import IK_SLACK, TOL_M, TOL_RAD, Glyph, ViaVolume, project_disk
+from drakerelax.volumes.base import (
+    IK_SLACK,
+    TOL_M,
+    TOL_RAD,
+    Glyph,
+    ViaVolume,
+    project_disk,
+    roll_outside,
+)
 from drakerelax.volumes.meshes import shell_sector_mesh
 
 
@@ -146,11 +154,7 @@ class TruncatedCone(ViaVolume):
             return f"approach axis misses the apex by {math.degrees(gaze):.4f}°"
         if self.roll_tolerance < math.pi:
             roll = roll_about_z(self.frame_about(R[:, 2]), R)
-            if abs(roll) > self.roll_tolerance + tol_rad:
-                return (
-                    f"roll {math.degrees(roll):.4f}° beyond ±"
-                    f"{math.degrees(self.roll_tolerance):.4f}°"
-                )
+            return roll_outside(roll, self.roll_tolerance, tol_rad)
         return ""
 
     def add_constraints(self, ik, frame_G, frame_W):
