@@ -114,8 +114,8 @@ class MinimaxSettings:
     branch_tol: float = 0.3  #: rad: a larger FD jump of a via q is an IK branch flip
     max_rounds: int = 20  #: constraint-generation rounds of one LP
     rows_per_round: int = 200  #: jerk rows added per round
-    recoveries: int = 0  #: on a collapsed trust region, re-linearise this many times ...
-    recovery_fd_factor: float = 4.0  #: ... each with the FD step times this
+    recoveries: int = 2  #: on a collapsed trust region, re-linearise this many times ...
+    recovery_fd_factor: float = 0.25  #: ... each with the FD step times this
 
 
 @dataclass

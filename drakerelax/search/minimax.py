@@ -32,6 +32,12 @@ better Jacobians than 0.5 %. The acceptance test always uses the true cost, so J
 noise costs rejected steps, never a wrong answer. The trust-region floor (1e-4, ten
 times below the FD step) and the gain floor (0.1 % over 6 iterations) stop the search
 where the model is noise-dominated and the true cost can no longer rank the steps.
+Before it stops on a collapsed trust region, it re-linearises (``recoveries``, default 2)
+with the FD step divided by 4 each time, from the initial trust region: the SLP ends in
+different local optima for small changes of its linearisation (on case A with the
+closed-form IK, 0.39 / 0.26 / 0.24 rad/s³ for no recovery at Δ₀ = 0.05 / Δ₀ = 0.02 /
+Δ₀ = 0.02 with two recoveries; measured, see benchmarks/README.md), and a second
+linearisation often finds a way on.
 
 Costs other than ``max_joint_jerk`` get a smooth model on the same Jacobian, and the
 run says so in its notes: Gauss–Newton steps (SLSQP) for ``rms_joint_jerk``, linear
