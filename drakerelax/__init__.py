@@ -12,6 +12,8 @@ End-effector Path* (ICINCO 2014) on Drake, then goes beyond it::
 import importlib
 import sys
 
+from drakerelax import _startup  # first: Ctrl-C during the imports exits quietly
+from drakerelax.batch import batch  # dr.batch (the module stays importable by name)
 from drakerelax.check import (
     Envelope,
     Feasibility,
@@ -44,6 +46,7 @@ from drakerelax.scenario import (
     scenario_from_yaml,
 )
 from drakerelax.search import METHODS, optimize, optimize_motion_law
+from drakerelax.search.placement import PlacementResult, place
 from drakerelax.trajectory import (
     JointMove,
     JointTrajectory,
@@ -86,6 +89,7 @@ __all__ = [
     "MotionLaw",
     "MotionLawError",
     "Nodes",
+    "PlacementResult",
     "PoseBall",
     "Program",
     "Resolution",
@@ -102,6 +106,7 @@ __all__ = [
     "ViaPoint",
     "ViaVolume",
     "Violation",
+    "batch",
     "build_trajectory",
     "bundled_scenario",
     "check_limits",
@@ -111,6 +116,7 @@ __all__ = [
     "max_joint_jerk",
     "optimize",
     "optimize_motion_law",
+    "place",
     "rms_joint_jerk",
     "robot_program",
     "scenario_from_yaml",
@@ -119,3 +125,5 @@ __all__ = [
     "trajectory_envelope",
     "write_report",
 ]
+
+_startup.imports_done()

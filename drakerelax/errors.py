@@ -6,9 +6,18 @@ what is wrong, so the command line can print it as it is (exit code 2).
 
 import enum
 
+from drakerelax.limits import one_line
+
 
 class DrakeRelaxError(ValueError):
-    """Base class: bad input the user can fix."""
+    """Base class: bad input the user can fix.
+
+    ``str()`` is always one line of bounded length, whatever a key or value quoted in
+    the message holds (line breaks show as ``⏎``).
+    """
+
+    def __str__(self):
+        return one_line(super().__str__())
 
 
 class ModelError(DrakeRelaxError):

@@ -15,10 +15,20 @@ from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RotationMatrix
 
 
+def cross3(a, b):
+    """a × b of two 3-vectors: the same products and differences as ``np.cross`` (so the
+    same bits), without its axis handling, which costs ~20 µs a call."""
+    a0, a1, a2 = (float(v) for v in a)
+    b0, b1, b2 = (float(v) for v in b)
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def angle_between(a, b):
     """Angle in [0, π] between two vectors; accurate near 0 and π (atan2 form)."""
     a = np.asarray(a, float)
     b = np.asarray(b, float)
+    if a.shape == b.shape == (3,):
+        return math.atan2(np.linalg.norm(cross3(a, b)), float(np.dot(a, b)))
     return math.atan2(np.linalg.norm(np.cross(a, b)), float(np.dot(a, b)))
 
 

@@ -101,6 +101,10 @@ class Result:
     #: Approach + motion + retract (drakerelax.trajectory.Program); when set, save()
     #: writes the whole program to trajectory.csv with a ``segment`` column.
     program: object = None
+    #: Clearance (drakerelax.check.clearance.Clearance) of the final and the initial path,
+    #: from Drake's scene graph on every sample, when the scenario keeps a clearance.
+    clearance: object = None
+    initial_clearance: object = None
     #: What the search says of how it ran (e.g. a smooth model for a non-max cost).
     notes: list = field(default_factory=list)
 
@@ -127,3 +131,14 @@ class Result:
     def save(self, out_dir):
         """Write summary.json, trajectory.csv and via_points.json into ``out_dir``."""
         return io.save(self, out_dir)
+
+    def export(self, path, format="ros2", rate_hz=None):
+        """Write the trajectory (the whole program when one is attached) as a robot
+        program: ``format`` "ros2" (trajectory_msgs/msg/JointTrajectory YAML) or
+        "urscript" (movej, then servoj every period); ``rate_hz`` defaults to the saved
+        sample rate (ros2) or 500 Hz (urscript). The text is rendered from the very
+        files :meth:`save` writes (see :mod:`drakerelax.io.program`). Returns the path
+        (a folder gets the format's default file name inside it)."""
+        from drakerelax.io.program import export_result
+
+        return export_result(self, path, format, rate_hz)

@@ -16,6 +16,7 @@ def test_the_three_notebooks_exist():
         "02_custom_robot.ipynb",
         "03_feasibility.ipynb",
         "04_search_methods.ipynb",
+        "05_placement.ipynb",
     ]
 
 

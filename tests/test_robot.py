@@ -48,7 +48,7 @@ def test_batched_tool_poses_equal_plant_fk(which, request):
         X = plant.CalcRelativeTransform(context, plant.world_frame(), robot.tool_frame)
         np.testing.assert_allclose(R[k], X.rotation().matrix(), rtol=0, atol=1e-12)
         np.testing.assert_allclose(p[k], X.translation(), rtol=0, atol=1e-12)
-    np.testing.assert_allclose(robot.tool_positions(Q), p, rtol=0, atol=0)
+    np.testing.assert_allclose(robot.tool_positions(Q), p, rtol=0, atol=1e-12)  # position-only FK
 
 
 @pytest.mark.parametrize("which, urdf", [("carm", "carm_robot.urdf"), ("ur5e", "ur5e.urdf")])

@@ -14,16 +14,28 @@ _SLACK = 1e-9
 
 @dataclass
 class Violation:
-    kind: str  # "position", "velocity" or "acceleration"
-    joint: str
+    kind: str  # "position", "velocity", "acceleration" or "collision"
+    joint: str  # the joint; for a collision, the robot's geometry
     time: float  # s
-    value: float  # rad, rad/s, rad/s² (m... for prismatic joints)
-    limit: float  # the bound that is broken, with its sign
+    value: float  # rad, rad/s, rad/s² (m... for prismatic joints); collision: distance, m
+    limit: float  # the bound that is broken, with its sign; collision: the margin, m
+    pair: tuple = ()  # collision: the two geometries (robot's first)
 
     def as_dict(self):
-        return asdict(self)
+        out = asdict(self)
+        if self.kind == "collision":
+            out["pair"] = list(self.pair)
+        else:
+            del out["pair"]
+        return out
 
     def __str__(self):
+        if self.kind == "collision":
+            between = " and ".join(self.pair) if self.pair else "the robot and an obstacle"
+            return (
+                f"collision: clearance between {between} at t = {self.time:.3f} s is "
+                f"{self.value:.4g} m, below the margin {self.limit:.4g} m"
+            )
         return (
             f"{self.kind} of {self.joint} at t = {self.time:.3f} s: {self.value:.6g} "
             f"beyond limit {self.limit:.6g}"
@@ -83,6 +95,32 @@ def _all_within(samples, robot):
         within(samples.q, robot.position_lower, robot.position_upper)
         and within(samples.qd, -robot.velocity_limits, robot.velocity_limits)
         and within(samples.qdd, -robot.acceleration_limits, robot.acceleration_limits)
+    )
+
+
+def within_limits_many(q, qd, qdd, robot):
+    """The quick test of :func:`check_limits` on K stacked candidates at once.
+
+    Parameters
+    ----------
+    q, qd, qdd : ndarray, shape (K, N, nq)
+    robot : Robot
+
+    Returns
+    -------
+    ndarray of bool, shape (K,)
+        True where candidate k keeps every limit (then its report is empty).
+    """
+
+    def within(values, lower, upper):
+        return np.all(values <= upper + _slack(upper), axis=(1, 2)) & np.all(
+            values >= lower - _slack(lower), axis=(1, 2)
+        )
+
+    return (
+        within(q, robot.position_lower, robot.position_upper)
+        & within(qd, -robot.velocity_limits, robot.velocity_limits)
+        & within(qdd, -robot.acceleration_limits, robot.acceleration_limits)
     )
 
 

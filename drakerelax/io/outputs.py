@@ -6,11 +6,16 @@ and know nothing else of the search.
 """
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
 
-from drakerelax.io.files import write_atomically
+from drakerelax.io.files import write_set
+
+#: Where a value could not be written as a JSON number, the dict that holds it gets this
+#: key: the names of such values with the reason (JSON has no inf or NaN).
+NULL_REASONS = "null_reasons"
 
 
 def floats(values):
@@ -40,6 +45,9 @@ def summary(result):
         "ik_solves": int(result.ik_solves),
         "motion_law": result.motion_law.describe() if result.motion_law else None,
     }
+    if result.clearance is not None:
+        out.update(result.clearance.as_dict())
+        out["initial_clearance"] = result.initial_clearance.as_dict()
     if result.notes:
         out["notes"] = list(result.notes)
     if result.motion_law_history:
@@ -63,6 +71,15 @@ def summary(result):
     return out
 
 
+def grid_times(t, rate_hz):
+    """Times on the grid as exactly k / rate_hz from the integer k (a program's segment
+    offsets are sums of floats: 1.1280000000000001 becomes 1.128); off-grid times (a
+    duration that is no whole number of periods) are kept as they are."""
+    t = np.asarray(t, float)
+    k = np.rint(t * rate_hz)
+    return np.where(np.abs(t * rate_hz - k) < 1e-6, k / rate_hz, t)
+
+
 def trajectory_csv(result):
     """The contents of trajectory.csv: ``t,<joints>`` at the sample rate, 17 digits; with
     a robot program, the whole program and a ``segment`` column."""
@@ -70,7 +87,7 @@ def trajectory_csv(result):
     source = result.program if program else result.trajectory
     samples = source.sample(result.sample_rate_hz)
     header = ",".join(["t"] + list(samples.joint_names) + (["segment"] if program else []))
-    rows = np.column_stack([samples.t, samples.q])
+    rows = np.column_stack([grid_times(samples.t, result.sample_rate_hz), samples.q])
     # repr-precision floats: 17 significant digits, so others can differentiate.
     lines = [",".join(repr(float(v)) for v in row) for row in rows]
     if program:
@@ -78,15 +95,47 @@ def trajectory_csv(result):
     return header + "\n" + "\n".join(lines) + "\n"
 
 
+def strict_json(value):
+    """``value`` as strict JSON text (RFC 8259): a non-finite number is written as null,
+    and the dict that holds it names it under :data:`NULL_REASONS`."""
+    return json.dumps(_finite(value), indent=1, allow_nan=False)
+
+
+def _finite(value):
+    if isinstance(value, dict):
+        out, reasons = {}, {}
+        for key, item in value.items():
+            if isinstance(item, float) and not math.isfinite(item):
+                out[key] = None
+                reasons[key] = "not a number" if math.isnan(item) else f"{item} (unbounded)"
+            else:
+                out[key] = _finite(item)
+        if reasons:
+            out[NULL_REASONS] = {**out.get(NULL_REASONS, {}), **reasons}
+        return out
+    if isinstance(value, (list, tuple)):
+        return [_finite(item) for item in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None  # in a list: its dict (if any) cannot name it by key
+    return value
+
+
 def via_points_json(result):
     """The contents of via_points.json."""
-    return json.dumps([p.as_dict() for p in result.via_points], indent=1)
+    return strict_json([p.as_dict() for p in result.via_points])
 
 
 def save(result, out_dir):
-    """Write summary.json, trajectory.csv and via_points.json into ``out_dir``."""
+    """Write summary.json, trajectory.csv and via_points.json into ``out_dir``, as one
+    set: after any interruption the folder holds all three old files or all three new
+    ones (:func:`drakerelax.io.files.write_set`)."""
     out_dir = Path(out_dir)
-    write_atomically(out_dir / "trajectory.csv", trajectory_csv(result))
-    write_atomically(out_dir / "via_points.json", via_points_json(result))
-    write_atomically(out_dir / "summary.json", json.dumps(summary(result), indent=1))
+    write_set(
+        out_dir,
+        {
+            "trajectory.csv": trajectory_csv(result),
+            "via_points.json": via_points_json(result),
+            "summary.json": strict_json(summary(result)),
+        },
+    )
     return out_dir

@@ -10,6 +10,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from drakerelax.errors import MotionLawError
+from drakerelax.limits import MAX_LAW_NODES
 from drakerelax.motion.base import MotionLaw, check_duration
 
 
@@ -39,6 +40,10 @@ class SplineLaw(MotionLaw):
         values = np.asarray(values, float).reshape(-1)
         if values.size < 3:
             raise MotionLawError(f"{where}: needs at least 3 node values, got {values.size}")
+        if values.size > MAX_LAW_NODES:
+            raise MotionLawError(
+                f"{where}: {values.size:,} node values; at most {MAX_LAW_NODES:,} are allowed"
+            )
         if not np.all(np.isfinite(values)):
             raise MotionLawError(f"{where}: node values must be finite")
         self.values = values
@@ -102,8 +107,10 @@ class Trapezoidal(SplineLaw):
             raise MotionLawError(
                 f"{where}.accel_fraction: must be in (0, 0.5], got {accel_fraction}"
             )
-        if int(nodes) != nodes or nodes < 3:
-            raise MotionLawError(f"{where}.nodes: must be an integer ≥ 3, got {nodes}")
+        if int(nodes) != nodes or not 3 <= nodes <= MAX_LAW_NODES:
+            raise MotionLawError(
+                f"{where}.nodes: must be an integer from 3 to {MAX_LAW_NODES:,}, got {nodes}"
+            )
         self.accel_fraction = float(accel_fraction)
         times = np.linspace(0.0, duration, int(nodes))
         super().__init__(

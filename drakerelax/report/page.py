@@ -17,6 +17,7 @@ from drakerelax.io import write_atomically
 from drakerelax.report.plots import plot_images
 from drakerelax.report.scene import COLOURS, GHOST_OPACITY, scene_and_roles
 from drakerelax.report.source import scenario_of
+from drakerelax.robot.obstacles import OBSTACLE_RGBA
 
 
 def write_report(result, path, scenario=None):
@@ -101,7 +102,9 @@ def _page(result, scenario, scene, roles, plots, elapsed_s):
     title = f"drakerelax report — {result.scenario.name}"
     legend = "".join(
         f'<span class="swatch" style="background:{_css_colour(colour)}"></span>{html.escape(text)}'
-        for colour, text in _legend(roles, result.initial_trajectory is not None)
+        for colour, text in _legend(
+            roles, result.initial_trajectory is not None, scenario.robot.obstacles
+        )
     )
     figures = "\n".join(
         f'<figure id="plot-{key}"><img alt="{html.escape(caption)}" '
@@ -166,11 +169,15 @@ _ROLE_TEXT = {
 }
 
 
-def _legend(roles, with_ghost):
-    """(colour, text) of what the scene holds: robots, the volume glyphs drawn, paths.
+def _legend(roles, with_ghost, obstacles=()):
+    """(colour, text) of what the scene holds: robots, the volume glyphs drawn, paths,
+    obstacles.
 
     The robots keep their model's own colours, so their swatch is a neutral grey."""
     entries = [((0.55, 0.55, 0.55, 1.0), "robot (model colours), optimised trajectory")]
+    if obstacles:
+        entries.append((OBSTACLE_RGBA, "obstacles: " + ", ".join(o.name for o in obstacles)))
+
     if with_ghost:
         entries.append(((0.55, 0.55, 0.55, GHOST_OPACITY), "ghost robot, initial trajectory"))
     entries += [(COLOURS[role], text) for role, text in _ROLE_TEXT.items() if role in roles]
@@ -228,7 +235,7 @@ def _summary_rows(result, scenario):
             if result.initial_cost > 0
             else "–",
         ),
-        ("sweeps", f"{result.iterations} (stopped by {result.stopped_by})"),
+        ("iterations", f"{result.iterations} ({result.method}; stopped: {result.stopped_by})"),
         ("evaluations", f"{result.evaluations} ({result.ik_solves} IK solves)"),
         ("wall time", f"{result.wall_time_s:.1f} s"),
     ]
@@ -254,6 +261,17 @@ def _summary_rows(result, scenario):
         rows.append(("envelope margin", margin))
     inside = sum(bool(p.inside) for p in result.via_points)
     rows.append(("via-points inside their volumes", f"{inside} of {len(result.via_points)}"))
+    c = getattr(result, "clearance", None)
+    if c is not None:
+        names = ", ".join(o.name for o in scenario.robot.obstacles) or "the model's own"
+        rows.append(
+            (
+                "clearance",
+                f"{1e3 * c.min_clearance_m:.1f} mm ({c.pair[0]} – {c.pair[1]} "
+                f"at {c.time_s:.2f} s; margin {1e3 * c.min_distance:.0f} mm; "
+                f"obstacles: {names})",
+            )
+        )
     return rows
 
 

@@ -36,7 +36,7 @@ def _plots(result, scenario):
     return [
         (
             "cost",
-            "Cost after each sweep of the rubber band (cf. the paper's Fig. 6)"
+            "Cost after each iteration of the search (cf. the paper's Fig. 6)"
             + (
                 "; right: the motion-law search on the initial path (case B)"
                 if result.motion_law_history
@@ -61,7 +61,17 @@ def _plots(result, scenario):
             "Joint velocity and acceleration as a fraction of their limits",
             _limits_figure(result, scenario, samples, initial),
         ),
-    ]
+    ] + (
+        [
+            (
+                "clearance",
+                "Clearance to the obstacles over time, against the margin",
+                _clearance_figure(result),
+            )
+        ]
+        if getattr(result, "clearance", None) is not None
+        else []
+    )
 
 
 def _figure(width, height):
@@ -84,17 +94,24 @@ def _law_changed(result):
     )
 
 
+#: What one iteration of each search method is, for the convergence plot's axis.
+ITERATION_NAMES = {"rubber_band": "sweep", "minimax": "SLP iteration", "global": "local run"}
+
+
 def _cost_figure(result):
     figure = _figure(10, 3.6)
     axes = figure.subplots(1, 2 if result.motion_law_history else 1, squeeze=False)[0]
     sweeps = np.arange(len(result.history))
-    axes[0].plot(sweeps, result.history, "o-", color="tab:green")
+    axes[0].plot(sweeps, result.history, "o-", color="tab:green", markersize=3)
     axes[0].set(
-        xlabel="sweep",
+        xlabel=ITERATION_NAMES.get(result.method, "iteration"),
         ylabel=f"{result.cost_name} ({result.units})",
-        title=f"relaxed path: {result.initial_cost:.4g} → {result.cost:.4g}",
+        title=f"{result.method}: {result.initial_cost:.4g} → {result.cost:.4g}",
     )
-    axes[0].set_ylim(0, 1.08 * max(result.history))
+    if min(result.history) > 0 and max(result.history) / min(result.history) > 20:
+        axes[0].set_yscale("log")  # minimax: two orders of magnitude
+    else:
+        axes[0].set_ylim(0, 1.08 * max(result.history))
     axes[0].grid(alpha=0.3)
     if result.motion_law_history:
         history = result.motion_law_history
@@ -106,6 +123,30 @@ def _cost_figure(result):
         )
         axes[1].set_ylim(0, 1.08 * max(history))
         axes[1].grid(alpha=0.3)
+    return figure
+
+
+def _clearance_figure(result):
+    """The smallest distance (Drake's scene graph, every sample) over time."""
+    figure = _figure(10, 3.2)
+    axes = figure.subplots()
+    for clearance, label, style in (
+        (result.initial_clearance, "initial", ":"),
+        (result.clearance, "optimised", "-"),
+    ):
+        if clearance is not None:
+            axes.plot(clearance.t, 1e3 * clearance.distance, style, label=label)
+    c = result.clearance
+    axes.axhline(1e3 * c.min_distance, color="tab:red", lw=1, label="margin")
+    axes.axhline(0.0, color="black", lw=0.5)
+    axes.set(
+        xlabel="t (s)",
+        ylabel="clearance (mm)",
+        title=f"closest: {1e3 * c.min_clearance_m:.1f} mm, {c.pair[0]} – {c.pair[1]} "
+        f"at {c.time_s:.2f} s",
+    )
+    axes.legend(fontsize=8)
+    axes.grid(alpha=0.3)
     return figure
 
 

@@ -21,6 +21,7 @@ import numpy as np
 from drakerelax.report.meshes import tube_mesh
 from drakerelax.report.source import scenario_of
 from drakerelax.robot import add_model
+from drakerelax.robot.obstacles import add_obstacles
 
 #: Frames per second of the recorded animation (it plays back at real time).
 ANIMATION_FPS = 30
@@ -112,6 +113,7 @@ def _robot_diagram(scenario, prefixes):
         )
         plant.WeldFrames(plant.world_frame(), base, X_WB)
         instances.append(added)
+    add_obstacles(plant, robot.obstacles)
     plant.Finalize()
     return builder, instances
 
@@ -129,8 +131,11 @@ def _animate_robots(meshcat, result, scenario):
     params.role = Role.kIllustration
     params.prefix = "robot"
     params.publish_period = 1.0 / ANIMATION_FPS
+    # One visualizer: Meshcat holds one animation, and a second recording visualizer
+    # (say, of the collision geometry) replaces the first's (and crashed on the second
+    # scene of a process, measured).
     visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
-    diagram = builder.Build()
+    diagram = robots.Build()  # never the inner builder's Build(): Drake forbids it
     context = diagram.CreateDefaultContext()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     # Each robot copy is one model instance with all its joints (a URDF is one).

@@ -12,8 +12,9 @@ against the plant's own forward kinematics.
 import numpy as np
 
 
-def serial_chain(plant, tool_frame):
-    """The joints from the world to ``tool_frame`` as numpy data, or None when not serial.
+def serial_chain(plant, tool_frame, from_body=None):
+    """The joints from the world (or from ``from_body``, an ancestor) to ``tool_frame`` as
+    numpy data, or None when not serial.
 
     Each element is ``(kind, R, p, axis, index)``: a fixed transform (R, p) followed
     by a revolute ("R") or prismatic ("P") motion about/along ``axis`` driven by
@@ -23,7 +24,7 @@ def serial_chain(plant, tool_frame):
     for index in plant.GetJointIndices():
         joint = plant.get_joint(index)
         parent_joint[int(joint.child_body().index())] = joint
-    world = int(plant.world_body().index())
+    world = int((from_body or plant.world_body()).index())
     body = tool_frame.body()
     joints = []
     while int(body.index()) != world:
@@ -122,3 +123,80 @@ def _axis_angle_matrices(axis, angles):
     s = np.sin(angles)[:, None, None]
     c = np.cos(angles)[:, None, None]
     return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+
+
+def position_steps(chain):
+    """``chain`` turned into the steps that carry the tool point to the world, last joint
+    first, for :func:`chain_positions`: ``(motion, R, p)`` each, where motion is None,
+    ``("R", k, sign, index)`` (a coordinate axis), ``("A", axis, index)`` (any other
+    revolute axis) or ``("P", axis, index)``, and R (None: identity) and p (None: zero)
+    the fixed transform applied after it."""
+    steps = []
+    for kind, R, p, axis, index in reversed(chain):
+        motion = None
+        if kind == "R":
+            k = int(np.argmax(np.abs(axis)))
+            if abs(abs(axis[k]) - 1.0) < 1e-15:
+                motion = ("R", k, float(np.sign(axis[k])), index)
+            else:
+                motion = ("A", axis / np.linalg.norm(axis), index)
+        elif kind == "P":
+            motion = ("P", axis, index)
+        R = None if np.array_equal(R, np.eye(3)) else R
+        p = None if not np.any(p) else p
+        steps.append((motion, R, p))
+    return steps
+
+
+def chain_positions(steps, Q):
+    """Positions p (N, 3) of the chain's end for configurations Q (N, nq).
+
+    Only the point is carried, from the tool back to the world (p ← R_fixed (M(q) p) +
+    p_fixed, last joint first), so each joint costs a few vector operations on (N,)
+    arrays and no rotation matrix is ever formed.
+    """
+    QT = np.ascontiguousarray(np.asarray(Q, float).T)
+    n = QT.shape[1]
+    v = [0.0, 0.0, 0.0]  # scalars until a joint makes them depend on q
+    for motion, R, p in steps:
+        if motion is not None and motion[0] == "R":
+            _, k, sign, index = motion
+            angle = QT[index] if sign > 0 else -QT[index]
+            c, s = np.cos(angle), np.sin(angle)
+            i, j = (k + 1) % 3, (k + 2) % 3
+            v[i], v[j] = c * v[i] - s * v[j], s * v[i] + c * v[j]
+        elif motion is not None and motion[0] == "A":
+            _, a, index = motion
+            c, s = np.cos(QT[index]), np.sin(QT[index])
+            dot = a[0] * v[0] + a[1] * v[1] + a[2] * v[2]
+            cross = (
+                a[1] * v[2] - a[2] * v[1],
+                a[2] * v[0] - a[0] * v[2],
+                a[0] * v[1] - a[1] * v[0],
+            )
+            v = [v[r] * c + cross[r] * s + a[r] * dot * (1.0 - c) for r in range(3)]
+        elif motion is not None:
+            _, a, index = motion
+            v = [v[r] + a[r] * QT[index] if a[r] else v[r] for r in range(3)]
+        if R is not None:
+            v = [_row(R[r], v) for r in range(3)]
+        if p is not None:
+            v = [v[r] + p[r] if p[r] else v[r] for r in range(3)]
+    out = np.empty((n, 3))
+    for r in range(3):
+        out[:, r] = v[r]
+    return out
+
+
+def _row(coefficients, v):
+    """coefficients · v, skipping zero coefficients (fixed rotations are often a
+    permutation of the axes)."""
+    total = 0.0
+    for a, x in zip(coefficients, v):
+        if a == 1.0:
+            total = total + x
+        elif a == -1.0:
+            total = total - x
+        elif a != 0.0:
+            total = total + a * x
+    return total

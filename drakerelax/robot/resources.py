@@ -5,14 +5,37 @@ The robot and the report both load models through :func:`add_model`, so a model 
 means the same thing everywhere.
 """
 
+import math
+import xml.etree.ElementTree as ElementTree
 from importlib import resources
 from pathlib import Path
 
 from pydrake.multibody.parsing import Parser
 
 from drakerelax.errors import ModelError
+from drakerelax.limits import MAX_MAGNITUDE, MAX_MODEL_BYTES, one_line, quote
 
 PACKAGE_NAME = "drakerelax"
+#: The model formats Drake's parser reads (URDF, SDFormat; .xml for either or MJCF).
+MODEL_SUFFIXES = (".urdf", ".sdf", ".xml")
+#: URDF attributes and SDFormat elements that hold numbers: each must be finite and
+#: within MAX_MAGNITUDE before Drake sees the file (Drake asserts, or overflows, on
+#: ``xyz="1e308 -1e308 nan"``).
+_NUMERIC_ATTRIBUTES = {
+    "xyz", "rpy", "lower", "upper", "velocity", "effort", "size", "radius",
+    "length", "ixx", "ixy", "ixz", "iyy", "iyz", "izz", "damping", "friction", "scale",
+    "multiplier", "offset",
+}  # fmt: skip
+_NUMERIC_ELEMENTS = {
+    "pose", "xyz", "lower", "upper", "velocity", "effort", "mass", "ixx", "ixy", "ixz",
+    "iyy", "iyz", "izz", "damping", "friction", "size", "radius", "length", "scale",
+}  # fmt: skip
+#: Numbers that must not be negative: Drake aborts the process (a C++ assertion, not an
+#: exception) on a negative velocity limit, for one.
+_NON_NEGATIVE = {
+    "velocity", "effort", "damping", "friction", "size", "radius", "length", "ixx", "iyy",
+    "izz", "mass", "value",
+}  # fmt: skip
 
 
 def models_dir():
@@ -26,14 +49,89 @@ def resolve_model(model, relative_to=None):
     A relative path is taken relative to ``relative_to`` (the scenario file's folder).
     """
     model = str(model)
+    shown = quote(model)
+    if not model.lower().endswith(MODEL_SUFFIXES):
+        raise ModelError(
+            f"robot.model: {shown}: not a model file (accepted: {', '.join(MODEL_SUFFIXES)})"
+        )
     if model.startswith("package://"):
         return model
-    path = Path(model).expanduser()
-    if not path.is_absolute() and relative_to is not None:
-        path = Path(relative_to) / path
-    if not path.is_file():
-        raise ModelError(f"robot.model: file not found: {path}")
-    return str(path.resolve())
+    try:
+        path = Path(model).expanduser()
+        if not path.is_absolute() and relative_to is not None:
+            path = Path(relative_to) / path
+        found = path.is_file()
+        if found:
+            size = path.stat().st_size
+            resolved = str(path.resolve())
+    except (OSError, ValueError, RuntimeError) as error:  # too long, NUL byte, a loop
+        reason = getattr(error, "strerror", None) or one_line(error, 80)
+        raise ModelError(f"robot.model: {shown}: cannot open: {reason}") from None
+    if not found:
+        raise ModelError(f"robot.model: file not found: {quote(str(path), 300)[1:-1]}")
+    if size > MAX_MODEL_BYTES:
+        raise ModelError(
+            f"robot.model: {shown}: {size:,} bytes; model files are limited to "
+            f"{MAX_MODEL_BYTES:,} bytes"
+        )
+    return resolved
+
+
+def check_model_file(path):
+    """Raise ModelError unless the model file is well-formed XML whose numbers are finite
+    and bounded, with lower ≤ upper in every joint limit.
+
+    The message names the file and the element, never the file's contents.
+    """
+    name = quote(Path(path).name)
+    try:
+        root = ElementTree.parse(path).getroot()
+    except ElementTree.ParseError as error:
+        line, column = error.position
+        raise ModelError(
+            f"robot.model: {name}: not well-formed XML (line {line}, column {column})"
+        ) from None
+    except OSError as error:
+        raise ModelError(f"robot.model: {name}: cannot read: {error.strerror}") from None
+    for parent in root.iter():
+        for element in list(parent):
+            _check_element(element, parent, name)
+
+
+def _check_element(element, parent, name):
+    tag = element.tag if isinstance(element.tag, str) else "?"
+    owner = parent.get("name")
+    where = f"<{quote(tag, 40)[1:-1]}> of {quote(parent.tag, 40)[1:-1]}" + (
+        f" {quote(owner, 60)}" if owner is not None else ""
+    )
+    attributes = _NUMERIC_ATTRIBUTES | ({"value"} if tag == "mass" else set())
+    for attribute in attributes.intersection(element.attrib):
+        values = _numbers(element.attrib[attribute], f"robot.model: {name}: {where}: {attribute}")
+        if attribute in ("xyz", "rpy") and len(values) != 3:
+            raise ModelError(f"robot.model: {name}: {where}: {attribute} needs 3 numbers")
+        if attribute in _NON_NEGATIVE and any(v < 0 for v in values):
+            raise ModelError(f"robot.model: {name}: {where}: {attribute} must not be negative")
+    if tag in _NUMERIC_ELEMENTS and element.text is not None and not len(element):
+        values = _numbers(element.text, f"robot.model: {name}: {where}")
+        if tag in _NON_NEGATIVE and any(v < 0 for v in values):
+            raise ModelError(f"robot.model: {name}: {where}: must not be negative")
+    if tag == "limit":
+        lower = element.get("lower", element.findtext("lower"))
+        upper = element.get("upper", element.findtext("upper"))
+        if lower is not None and upper is not None:
+            (low,), (high,) = _numbers(lower, "lower"), _numbers(upper, "upper")
+            if low > high:
+                raise ModelError(f"robot.model: {name}: {where}: lower limit above the upper")
+
+
+def _numbers(text, where):
+    try:
+        values = [float(token) for token in str(text).split()]
+    except ValueError:
+        raise ModelError(f"{where}: expected numbers") from None
+    if not all(math.isfinite(v) and abs(v) <= MAX_MAGNITUDE for v in values):
+        raise ModelError(f"{where}: numbers must be finite and within ±{MAX_MAGNITUDE:g}")
+    return values
 
 
 def add_model(plant, model, prefix=""):
@@ -56,8 +154,14 @@ def add_model(plant, model, prefix=""):
     parser.package_map().Add(PACKAGE_NAME, str(models_dir()))
     try:
         if model.startswith("package://"):
+            check_model_file(parser.package_map().ResolveUrl(model))
             return parser.AddModels(url=model)
+        check_model_file(model)
         return parser.AddModels(file_name=model)
-    except RuntimeError as error:
+    except ModelError:
+        raise
+    except (RuntimeError, ValueError) as error:  # Drake's parser: std::invalid_argument too
         first_line = str(error).strip().splitlines()[0] if str(error).strip() else ""
-        raise ModelError(f"robot.model: cannot load {model}: {first_line}") from None
+        raise ModelError(
+            f"robot.model: cannot load {quote(model)}: {one_line(first_line, 150)}"
+        ) from None

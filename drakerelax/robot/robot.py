@@ -12,7 +12,8 @@ from pydrake.planning import RobotDiagramBuilder
 
 from drakerelax.errors import ModelError
 from drakerelax.robot.analytic_ik import OrthoParallelIK
-from drakerelax.robot.chain import chain_poses, serial_chain
+from drakerelax.robot.chain import chain_poses, chain_positions, position_steps, serial_chain
+from drakerelax.robot.obstacles import add_obstacles
 from drakerelax.robot.resources import add_model, resolve_model
 
 #: Via-point IK solvers (``Robot.ik``, the scenario's ``robot.ik``).
@@ -39,6 +40,9 @@ class Robot:
         Via-point IK solver: the closed form (:attr:`analytic_ik`) when the arm qualifies
         ("auto"), always ("analytic"; ModelError saying why when it does not qualify), or
         Drake's InverseKinematics ("drake").
+    obstacles : sequence of Obstacle, optional
+        Fixed obstacles of the workcell (:mod:`drakerelax.robot.obstacles`), registered
+        on the world body for the clearance queries.
     """
 
     def __init__(
@@ -49,6 +53,7 @@ class Robot:
         acceleration_limits=None,
         X_WB=None,
         ik="auto",
+        obstacles=(),
     ):
         #: The model as loaded: a package:// URL or an absolute file path.
         self.model = resolve_model(model)
@@ -63,6 +68,9 @@ class Robot:
         base = self._frame("robot.base_frame", base_frame)
         self.plant.WeldFrames(self.plant.world_frame(), base, self.X_WB)
         self.tool_frame = self._frame("robot.tool_frame", tool_frame)
+        #: The scenario's obstacles (the model's own world-welded geometry comes too).
+        self.obstacles = tuple(obstacles)
+        add_obstacles(self.plant, self.obstacles)
         #: The RobotDiagram (plant + scene graph) and its root context.
         self.diagram = builder.Build()
         self.scene_graph = self.diagram.scene_graph()
@@ -207,8 +215,17 @@ class Robot:
         return chain_poses(self._chain, Q)
 
     def tool_positions(self, Q):
-        """Tool-point positions p_WG, shape (N, 3), for configurations Q (N, nq)."""
-        return self.tool_poses(Q)[1]
+        """Tool-point positions p_WG, shape (N, 3), for configurations Q (N, nq).
+
+        Position only (no rotation matrices): the trajectory builder's arc length needs
+        nothing more, on thousands of configurations per path."""
+        Q = np.atleast_2d(np.asarray(Q, float))
+        if self._chain is None:
+            return self.tool_poses(Q)[1]
+        steps = self.__dict__.get("_position_steps")
+        if steps is None:
+            steps = self._position_steps = position_steps(self._chain)
+        return chain_positions(steps, Q)
 
     def within_position_limits(self, q, tol=0.0):
         q = np.asarray(q, float)

@@ -8,6 +8,7 @@ from drakerelax.scenario.build import (
     bundled_scenario,
     load_scenario,
     scenario_from_yaml,
+    scenario_path,
 )
 from drakerelax.scenario.schema import (
     SHORTHANDS,
@@ -47,4 +48,5 @@ __all__ = [
     "load_spec",
     "parse_spec",
     "scenario_from_yaml",
+    "scenario_path",
 ]

@@ -13,7 +13,18 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 from drakerelax.motion import MOTION_LAW_TYPES
+from drakerelax.robot.obstacles import OBSTACLE_TYPES
 from drakerelax.volumes import VOLUME_TYPES
+
+
+@dataclass
+class BaseRegionSpec:
+    """``robot.base_region``: where the base may stand, for the placement search (world
+    frame). A coordinate whose min equals its max is fixed."""
+
+    position_min: list[float] = field(default_factory=list)  #: m, [x, y, z]
+    position_max: list[float] = field(default_factory=list)  #: m, [x, y, z]
+    yaw_deg: list[float] = field(default_factory=lambda: [0.0, 0.0])  #: [min, max], about z
 
 
 @dataclass
@@ -30,6 +41,7 @@ class RobotSpec:
     home: Optional[list[float]] = None  #: rest configuration for approach/retract moves
     base_position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     base_rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    base_region: Optional[BaseRegionSpec] = None  #: placement search: where the base may go
 
 
 @dataclass
@@ -147,6 +159,45 @@ class OptimizerSpec:
     global_search: Optional[GlobalSettings] = None
 
 
+ObstacleEntry = _one_of(
+    "ObstacleEntry",
+    "One fixed obstacle of the workcell: set exactly one key.",
+    dict(OBSTACLE_TYPES),
+)
+
+
+@dataclass
+class ClearanceSpec:
+    """``clearance``: the margin kept between the robot and the obstacles."""
+
+    min_distance: float = 0.05  #: m, between any robot collision geometry and any obstacle
+    self_collision: bool = True  #: also the robot against itself (filtered pairs excluded)
+    self_min_distance: float = 0.0  #: m, the robot against itself (0: may not touch)
+
+
+@dataclass
+class PlacementSpec:
+    """``placement``: search the base pose in ``robot.base_region``
+    (:mod:`drakerelax.search.placement`)."""
+
+    samples: int = 16  #: low-discrepancy (scrambled Halton) samples of the region
+    objective: str = "cost"  #: cost, min_duration (shortest feasible T) or both
+    seed: int = 0  #: the scrambling of the sequence: runs are reproducible
+    max_evaluations: int = 300  #: budget of each sample's minimax run
+    refine_rounds: int = 3  #: step halvings of the pattern search around the best
+
+
+@dataclass
+class SweepSpec:
+    """``sweep``: a batch file's parameter sweep (``drakerelax batch``): one task per value
+    of ``key``, a dotted key of this schema (``motion_law.trapezoidal.duration``,
+    ``path[0].cone_arc.distance_tolerance``, ``robot.base_position``)."""
+
+    key: str = ""
+    values: list[float] = field(default_factory=list)  #: for a number-valued key
+    vectors: list[list[float]] = field(default_factory=list)  #: for a list-valued key
+
+
 @dataclass
 class ScenarioSpec:
     name: str = "scenario"
@@ -156,3 +207,7 @@ class ScenarioSpec:
     cost: str = "max_joint_jerk"
     sample_rate_hz: float = 250.0
     optimizer: OptimizerSpec = field(default_factory=OptimizerSpec)
+    environment: list[ObstacleEntry] = field(default_factory=list)  #: fixed obstacles
+    clearance: Optional[ClearanceSpec] = None  #: default with obstacles: 0.05 m, self too
+    placement: Optional[PlacementSpec] = None  #: search the base pose in robot.base_region
+    sweep: Optional[SweepSpec] = None  #: batch files: one task per value (drakerelax batch)

@@ -5,6 +5,7 @@ import dataclasses
 import math
 
 from drakerelax.errors import ScenarioError
+from drakerelax.limits import MAX_LAW_NODES
 
 #: Rubber-band step rules: halve every step after a sweep without gain, or each
 #: coordinate's own step when its moves stopped paying.
@@ -43,8 +44,10 @@ def check_optimizer(o):
         )
     m = o.motion_law
     if m is not None:
-        if m.nodes < 3:
-            raise ScenarioError(f"optimizer.motion_law.nodes: must be ≥ 3, got {m.nodes}")
+        if not 3 <= m.nodes <= MAX_LAW_NODES:
+            raise ScenarioError(
+                f"optimizer.motion_law.nodes: must be from 3 to {MAX_LAW_NODES:,}, got {m.nodes}"
+            )
         if m.iterations < 0:
             raise ScenarioError("optimizer.motion_law.iterations: must be ≥ 0")
         if not 0 < m.initial_step <= 1:

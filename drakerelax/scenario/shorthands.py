@@ -9,32 +9,48 @@ import math
 
 import numpy as np
 
-from drakerelax._validate import unit, vector3
+from drakerelax._validate import positive, unit, vector3
 from drakerelax.errors import ScenarioError
+from drakerelax.limits import MAX_VOLUMES
 from drakerelax.scenario.schema import PathEntry
 from drakerelax.volumes.truncated_cone import TruncatedConeSpec
 
 
-def cone_arc_volumes(arc, where="cone_arc"):
-    """The explicit truncated-cone entries of a ``cone_arc`` shorthand."""
-    if not arc.step_deg > 0:
-        raise ScenarioError(f"{where}.step_deg: must be positive, got {arc.step_deg}")
-    if not arc.radius > 0:
-        raise ScenarioError(f"{where}.radius: must be positive, got {arc.radius}")
-    axis = _unit3(arc.axis, f"{where}.axis")
-    zero = np.asarray(arc.zero_direction, float)
-    zero = zero - np.dot(zero, axis) * axis
-    zero = _unit3(zero, f"{where}.zero_direction (⟂ axis)")
-    count = int(round((arc.stop_deg - arc.start_deg) / arc.step_deg)) + 1
+def cone_arc_volumes(arc, where="cone_arc", available=MAX_VOLUMES):
+    """The explicit truncated-cone entries of a ``cone_arc`` shorthand.
+
+    ``available`` is how many more volumes the path may hold; the count is checked
+    against it before anything is expanded.
+    """
+    for key in ("start_deg", "stop_deg"):
+        value = getattr(arc, key)
+        if not math.isfinite(value):
+            raise ScenarioError(f"{where}.{key}: must be a finite number, got {value}")
+    positive(arc.step_deg, f"{where}.step_deg", ScenarioError)
+    positive(arc.radius, f"{where}.radius", ScenarioError)
+    span = (arc.stop_deg - arc.start_deg) / arc.step_deg
+    if not span < available:
+        raise ScenarioError(
+            f"{where}: (stop_deg - start_deg) / step_deg = {span:.4g} steps, with the rest "
+            f"of the path more than the {MAX_VOLUMES:,} via-volumes a path may hold"
+        )
+    count = int(round(span)) + 1
     if count < 2:
         raise ScenarioError(f"{where}: start_deg to stop_deg must span at least one step")
-    center = np.asarray(arc.isocenter, float)
+    center = vector3(arc.isocenter, f"{where}.isocenter", ScenarioError)
+    axis = _unit3(arc.axis, f"{where}.axis")
+    zero = vector3(arc.zero_direction, f"{where}.zero_direction", ScenarioError)
+    zero = zero - np.dot(zero, axis) * axis
+    zero = _unit3(zero, f"{where}.zero_direction (⟂ axis)")
+    if arc.x_hint is not None:
+        vector3(arc.x_hint, f"{where}.x_hint", ScenarioError)
     x_hint = list(arc.x_hint) if arc.x_hint is not None else axis.tolist()
+    normal = np.cross(axis, zero)
     entries = []
     for k in range(count):
         angle = math.radians(arc.start_deg + k * arc.step_deg)
         # Rodrigues for a vector ⟂ axis: cos·v + sin·(axis × v).
-        direction = math.cos(angle) * zero + math.sin(angle) * np.cross(axis, zero)
+        direction = math.cos(angle) * zero + math.sin(angle) * normal
         nominal = center + arc.radius * direction
         entries.append(
             PathEntry(
@@ -56,9 +72,12 @@ def expand(spec):
     path = []
     for i, entry in enumerate(spec.path):
         if entry.cone_arc is not None:
-            path.extend(cone_arc_volumes(entry.cone_arc, f"path[{i}].cone_arc"))
+            available = MAX_VOLUMES - len(path) - (len(spec.path) - i - 1)
+            path.extend(cone_arc_volumes(entry.cone_arc, f"path[{i}].cone_arc", available))
         else:
             path.append(entry)
+    if len(path) > MAX_VOLUMES:
+        raise ScenarioError(f"path: {len(path):,} via-volumes; at most {MAX_VOLUMES:,} are allowed")
     return dataclasses.replace(spec, path=path)
 
 

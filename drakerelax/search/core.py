@@ -17,6 +17,20 @@ from drakerelax.errors import StopReason
 RELATIVE_GAIN = 1e-12
 
 
+#: A colliding path counts as freed by at least this much clearance (m), so that round-off
+#: gains never buy cost.
+CLEARANCE_GAIN_M = 1e-4
+
+
+def frees_clearance(candidate, than):
+    """Whether ``than`` breaks its clearance margin and ``candidate`` breaks it less (a
+    colliding path is freed first, whatever the cost)."""
+    c, b = candidate.clearance, than.clearance
+    if c is None or b is None or not c.size or not b.size:
+        return False
+    return float(b.min()) < 0.0 and float(c.min()) > float(b.min()) + CLEARANCE_GAIN_M
+
+
 class Stop(Exception):
     """Raised inside a search to end it; carries the :class:`StopReason`."""
 
@@ -59,6 +73,7 @@ class Run:
         self.history = [start.cost]
         self.deadline = deadline
         self.require_feasible = require_feasible
+        self._limits_kept = all(v.kind == "collision" for v in start.feasibility.violations)
         self.on_iteration = on_iteration
         self.on_evaluation = on_evaluation
         self.stopped_by = StopReason.ITERATIONS
@@ -69,8 +84,24 @@ class Run:
         if self.deadline is not None and time.perf_counter() >= self.deadline:
             raise Stop(StopReason.TIME_BUDGET)
 
-    def admissible(self, candidate):
-        return candidate.feasibility.ok or not self.require_feasible
+    def admissible(self, candidate, than=None):
+        """Whether ``candidate`` may replace ``than`` (default: the best so far).
+
+        With ``require_feasible`` (the start kept every limit and the clearance) it must
+        be feasible. Otherwise it may not break a joint limit the start kept, and a
+        clearance shortfall may not grow: a colliding start is freed, never made
+        worse, while the cost goes down."""
+        if self.require_feasible:
+            return candidate.feasibility.ok
+        than = self.best if than is None else than
+        if self._limits_kept and any(
+            v.kind != "collision" for v in candidate.feasibility.violations
+        ):
+            return False
+        c, b = candidate.clearance, than.clearance
+        if c is not None and b is not None and c.size and b.size:
+            return min(float(c.min()), 0.0) >= min(float(b.min()), 0.0) - 1e-12
+        return True
 
     def offer(self, candidate):
         """Keep ``candidate`` if it is admissible and cheaper; return whether kept."""
@@ -78,10 +109,16 @@ class Run:
             self.on_evaluation()
         if not self.admissible(candidate):
             return False
+        if self._frees_clearance(candidate):
+            self.best = candidate  # less collision: better, whatever the cost
+            return True
         if candidate.cost < self.best.cost * (1.0 - RELATIVE_GAIN):
             self.best = candidate
             return True
         return False
+
+    def _frees_clearance(self, candidate):
+        return frees_clearance(candidate, self.best)
 
     def end_iteration(self):
         """Record the best cost of this iteration; progress and callback."""

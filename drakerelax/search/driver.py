@@ -13,6 +13,7 @@ import time
 from typing import NamedTuple
 
 from drakerelax.check.envelope import trajectory_envelope
+from drakerelax.check.limits import Feasibility
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.evaluator import Evaluator
 from drakerelax.results import Result, via_points_of
@@ -196,6 +197,14 @@ def _result(
     and the initial path too (≈ 30 ms each, so only for the final result)."""
     robot, volumes, best = scenario.robot, scenario.volumes, run.best
     wall_time_s = time.perf_counter() - started
+    feasibility, initial_feasibility = best.feasibility, initial.feasibility
+    clearance = initial_clearance = None
+    if envelopes and evaluator.clearance is not None:
+        # The proof on every sample and at the via-points, by Drake's scene graph; it
+        # replaces the search's subsampled check among the violations.
+        rate = scenario.sample_rate_hz
+        clearance, feasibility = _final_clearance(evaluator, best, rate)
+        initial_clearance, initial_feasibility = _final_clearance(evaluator, initial, rate)
     return Result(
         scenario=scenario,
         method=method,
@@ -209,18 +218,29 @@ def _result(
         wall_time_s=wall_time_s,
         trajectory=best.trajectory,
         via_points=via_points_of(robot, volumes, best),
-        feasibility=best.feasibility,
+        feasibility=feasibility,
         duration_s=best.trajectory.duration,
         sample_rate_hz=scenario.sample_rate_hz,
         stopped_by=run.stopped_by,
         notes=list(run.notes),
         initial_trajectory=initial.trajectory,
         initial_via_points=via_points_of(robot, volumes, initial),
-        initial_feasibility=initial.feasibility,
+        initial_feasibility=initial_feasibility,
         motion_law=best.trajectory.motion_law,
         initial_motion_law=initial_law,
         motion_law_history=law_history,
         ik_solves=evaluator.ik_solves,
         envelope=_envelope(robot, best.trajectory) if envelopes else None,
         initial_envelope=_envelope(robot, initial.trajectory) if envelopes else None,
+        clearance=clearance,
+        initial_clearance=initial_clearance,
     )
+
+
+def _final_clearance(evaluator, evaluation, rate):
+    """The final clearance of an evaluation and its feasibility with those collisions."""
+    trajectory = evaluation.trajectory
+    clearance, collisions = evaluator.clearance.final_check(trajectory, rate, trajectory.via_times)
+    limits = [v for v in evaluation.feasibility.violations if v.kind != "collision"]
+    violations = sorted(limits + collisions, key=lambda v: (v.time, v.joint, v.kind))
+    return clearance, Feasibility(violations)

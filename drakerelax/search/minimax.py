@@ -54,7 +54,7 @@ from drakerelax.costs import max_joint_jerk, rms_joint_jerk
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.motion import Nodes, nodes_from
 from drakerelax.scenario.schema import MinimaxSettings
-from drakerelax.search.core import Run, Stop
+from drakerelax.search.core import Run, Stop, frees_clearance
 from drakerelax.search.parameter_sets import StepSpace
 
 
@@ -83,13 +83,27 @@ def _limit_rows(evaluation, robot, fraction):
         flat = np.flatnonzero(mask.ravel())
         joint = flat % s.q.shape[1]
         rows.append((kind, flat, low[joint], high[joint]))
+    if evaluation.clearance is not None:
+        # Clearance intervals within CLEARANCE_BAND of their margin: excess + J d ≥ 0.
+        flat = np.flatnonzero(evaluation.clearance < CLEARANCE_BAND)
+        rows.append(("clearance", flat, np.zeros(flat.size), np.full(flat.size, np.inf)))
     return rows
+
+
+#: Clearance intervals whose excess over the margin is below this (m) get LP rows.
+CLEARANCE_BAND = 0.05
 
 
 def _values(evaluation, limits):
     """All jerk samples (flat) and the selected limit samples of an evaluation."""
     s = evaluation.samples
-    return s.qddd.ravel().copy(), [getattr(s, kind).ravel()[flat] for kind, flat, _, _ in limits]
+
+    def values(kind, flat):
+        if kind == "clearance":
+            return evaluation.clearance[flat]
+        return getattr(s, kind).ravel()[flat]
+
+    return s.qddd.ravel().copy(), [values(kind, flat) for kind, flat, _, _ in limits]
 
 
 def _peaks(values, mask):
@@ -132,7 +146,11 @@ class _Minimax:
         return self.evaluator.evaluate(u, base=base)
 
     def jacobian(self, base):
-        """Values at ``base`` and their forward differences, one column per variable."""
+        """Values at ``base`` and their forward differences, one column per variable.
+
+        The path columns are evaluated together (``Evaluator.evaluate_many``): first every
+        column's first FD sign, then, in a second call, the other sign of the columns
+        whose first one failed. The evaluation budget is spent as if one by one."""
         space, settings = self.space, self.settings
         limits = _limit_rows(base, self.evaluator.robot, settings.limit_fraction)
         j0, l0 = _values(base, limits)
@@ -140,31 +158,52 @@ class _Minimax:
         L = [np.zeros((v.size, space.n)) for v in l0]
         g = np.zeros(space.n)
         frozen = np.zeros(space.n, bool)
-        for k in range(space.n):
-            column = None
-            for h in space.fd_signs(base.u, k, self.fd_step):
-                self.spend()
+        signs = {k: list(space.fd_signs(base.u, k, self.fd_step)) for k in range(space.n)}
+        columns, pending = {}, [k for k in range(space.n) if signs[k]]
+        while pending:
+            self.run.check_time()
+            used = self.evaluator.evaluations - self.first_evaluation
+            room = settings.max_evaluations - used
+            batch, rest = pending[:room], pending[room:]
+            trials = {}
+            path = []
+            for k in batch:
+                h = signs[k].pop(0)
                 d = np.zeros(space.n)
                 d[k] = h
                 try:
                     u, law_k = space.apply(base.u, self.law, d)
-                    if k < space.n_path:
-                        i = space.coords[k][0]
-                        trial = self.evaluate(u, None, base)
-                        if np.max(np.abs(trial.q[i] - base.q[i])) > settings.branch_tol:
-                            continue  # the IK jumped branch: not a derivative
-                        step = space.step_of(k, base.u, u)
-                    else:
-                        trial, step = self.evaluator.evaluate_motion_law(law_k, base), h
                 except DrakeRelaxError:
-                    continue  # unreachable, or a law that is no longer monotone
-                if abs(step) > 1e-3 * self.fd_step:
-                    column = (trial, step)
-                    break
-            if column is None:
+                    continue
+                if k < space.n_path:
+                    path.append((k, u))
+                else:
+                    try:
+                        trials[k] = (self.evaluator.evaluate_motion_law(law_k, base), h)
+                    except DrakeRelaxError:
+                        pass
+            if path:
+                evaluated = self.evaluator.evaluate_many(
+                    [u for _, u in path], base=base, return_exceptions=True
+                )
+                for (k, u), trial in zip(path, evaluated):
+                    if isinstance(trial, DrakeRelaxError):
+                        continue  # unreachable, or a degenerate path
+                    i = space.coords[k][0]
+                    if np.max(np.abs(trial.q[i] - base.q[i])) > settings.branch_tol:
+                        continue  # the IK jumped branch: not a derivative
+                    trials[k] = (trial, space.step_of(k, base.u, u))
+            for k in batch:
+                if k in trials and abs(trials[k][1]) > 1e-3 * self.fd_step:
+                    columns[k] = trials[k]
+            if rest:
+                raise Stop(StopReason.EVALUATIONS)
+            pending = [k for k in batch if k not in columns and signs[k]]
+        for k in range(space.n):
+            if k not in columns:
                 frozen[k] = True  # a zero column: keep the coordinate still this step
                 continue
-            trial, step = column
+            trial, step = columns[k]
             jt, lt = _values(trial, limits)
             J[:, k] = (jt - j0) / step
             for m in range(len(L)):
@@ -178,8 +217,12 @@ class _Minimax:
         lo[model.frozen], hi[model.frozen] = 0.0, 0.0
         for Lm, v, (_, _, low, high) in zip(model.L, model.l0, model.limits):
             if v.size:
-                A = np.vstack([A, Lm, -Lm])
-                b = np.concatenate([b, high - v, v - low])
+                upper, lower = np.isfinite(high), np.isfinite(low)
+                A = np.vstack([A, Lm[upper], -Lm[lower]])
+                # A row already broken (an infeasible start) asks only not to get worse.
+                b = np.concatenate(
+                    [b, np.maximum(high - v, 0)[upper], np.maximum(v - low, 0)[lower]]
+                )
         return lo, hi, A, b
 
     def epigraph_step(self, model, lo, hi, A, b):
@@ -258,11 +301,31 @@ class _Minimax:
         )
         return (res.x, current.cost + model.g @ res.x) if res.status == 0 else None
 
+    def restoration_step(self, model, lo, hi, A, b, current):
+        """A colliding path first: max s s.t. excess_k + C_k d ≥ s on the clearance rows
+        (the other rows as usual, within the trust region), until it keeps the margin;
+        the cost may rise on the way (steps are kept when they collide less)."""
+        rows = [m for m, (kind, *_) in enumerate(model.limits) if kind == "clearance"]
+        if not rows or not model.l0[rows[0]].size:
+            return None
+        C, excess = model.L[rows[0]], model.l0[rows[0]]
+        n = C.shape[1]
+        cost = np.zeros(n + 1)
+        cost[-1] = -1.0
+        A_ub = np.vstack(
+            [np.hstack([-C, np.ones((len(excess), 1))]), np.hstack([A, np.zeros((len(b), 1))])]
+        )
+        b_ub = np.concatenate([excess, b])
+        bounds = list(zip(lo, hi)) + [(None, CLEARANCE_BAND)]
+        res = linprog(cost, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
+        if res.status != 0:
+            return None
+        return res.x[:-1], None  # no cost prediction: an accepted step counts as good
+
     def iterate(self, current):
         """The SLP loop from ``current``; returns when a stop is raised."""
         settings, run = self.settings, self.run
         epigraph = self.evaluator.cost is max_joint_jerk
-        require_feasible = run.require_feasible
         delta, model = settings.trust_region, None
         recoveries = settings.recoveries
         window_start = 0  # the gain test looks at the iterations since the last recovery
@@ -271,11 +334,14 @@ class _Minimax:
                 model = self.jacobian(current)
             self.spend()
             lo, hi, A, b = self.constraints(model, current, delta)
-            outcome = (
-                self.epigraph_step(model, lo, hi, A, b)
-                if epigraph
-                else self.smooth_step(model, lo, hi, A, b, current)
-            )
+            if current.clearance is not None and current.clearance.min() < 0:
+                outcome = self.restoration_step(model, lo, hi, A, b, current)
+            else:
+                outcome = (
+                    self.epigraph_step(model, lo, hi, A, b)
+                    if epigraph
+                    else self.smooth_step(model, lo, hi, A, b, current)
+                )
             candidate, predicted = None, None
             if outcome is not None:
                 d, predicted = outcome
@@ -289,10 +355,14 @@ class _Minimax:
                         self.evaluator.motion_law = self.law
             if (
                 candidate is not None
-                and candidate.cost < current.cost
-                and (candidate.feasibility.ok or not require_feasible)
+                and run.admissible(candidate, than=current)
+                and (candidate.cost < current.cost or frees_clearance(candidate, current))
             ):
-                ratio = (current.cost - candidate.cost) / max(current.cost - predicted, 1e-300)
+                ratio = (
+                    1.0
+                    if predicted is None
+                    else (current.cost - candidate.cost) / max(current.cost - predicted, 1e-300)
+                )
                 at_edge = np.max(np.abs(d)) > 0.9 * delta
                 current, model = candidate, None
                 run.offer(candidate)
@@ -316,7 +386,10 @@ class _Minimax:
                 delta, model, self.rows = settings.trust_region, None, None
                 window_start = len(run.history)
             w, history = settings.gain_window, run.history
-            if len(history) - window_start > w and history[-1 - w] - history[-1] < (
+            colliding = current.clearance is not None and current.clearance.min() < 0
+            if colliding:
+                window_start = len(history)  # restoring clearance: the cost may rise
+            elif len(history) - window_start > w and history[-1 - w] - history[-1] < (
                 settings.gain_floor * history[-1 - w]
             ):
                 raise Stop(StopReason.CONVERGED)

@@ -18,7 +18,8 @@ smooths the jumps away and underestimates the jerk by 10 % or more.
 import math
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, PPoly
+from scipy.linalg import get_lapack_funcs
 
 from drakerelax.errors import DrakeRelaxError
 
@@ -140,6 +141,224 @@ class Resolution:
         self.respline = int(respline)
 
 
+def _dense_layout(n, per_segment):
+    """The dense λ grid of ``n`` via-points and the linear map from the via
+    configurations to the joint spline's values there, (D, n); cached per path size.
+
+    The not-a-knot spline through (λ_i, q_i) is linear in the q_i, so its dense samples
+    are ``M @ via_q``; M is the spline of each unit vector, built once by scipy itself.
+    The rows at the via-points are exact unit rows, so the samples there are the via
+    configurations themselves."""
+    key = (n, per_segment)
+    if key not in _LAYOUTS:
+        lam = np.linspace(0.0, 1.0, n)
+        lam_dense = np.linspace(0.0, 1.0, (n - 1) * per_segment + 1)
+        M = CubicSpline(lam, np.eye(n), axis=0)(lam_dense)
+        M[::per_segment] = np.eye(n)
+        _LAYOUTS[key] = M
+    return _LAYOUTS[key]
+
+
+_LAYOUTS = {}
+
+
+def _not_a_knot(x, y):
+    """Coefficients of the not-a-knot cubic splines through (x[k], y[k]) for every k.
+
+    Parameters
+    ----------
+    x : ndarray, shape (K, m)
+        Strictly increasing knots of each spline, m ≥ 4.
+    y : ndarray, shape (K, m, nq)
+
+    Returns
+    -------
+    ndarray, shape (K, 4, m - 1, nq)
+        ``c[k]`` in scipy's PPoly layout (highest power first).
+
+    The arithmetic is scipy's ``CubicSpline`` (not-a-knot at both ends) term by term,
+    but all K tridiagonal systems are solved in one LAPACK ``gtsv`` call: stacked on
+    the diagonal with zero couplings, the elimination never mixes two blocks.
+    """
+    K, m, nq = y.shape
+    dx = np.diff(x, axis=1)  # (K, m-1)
+    dxr = dx[:, :, None]
+    slope = np.diff(y, axis=1) / dxr
+    d = np.empty((K, m))
+    du = np.zeros((K, m))  # du[k, i]: row i, column i+1 (the last entry of a block: 0)
+    dl = np.zeros((K, m))  # dl[k, i]: row i+1, column i (the last entry of a block: 0)
+    d[:, 1:-1] = 2 * (dx[:, :-1] + dx[:, 1:])
+    du[:, 1:-1] = dx[:, :-1]
+    dl[:, :-2] = dx[:, 1:]
+    b = np.empty((K, m, nq))
+    b[:, 1:-1] = 3 * (dxr[:, 1:] * slope[:, :-1] + dxr[:, :-1] * slope[:, 1:])
+    d_start = (x[:, 2] - x[:, 0])[:, None]
+    d[:, 0], du[:, 0] = dx[:, 1], d_start[:, 0]
+    b[:, 0] = (
+        (dxr[:, 0] + 2 * d_start) * dxr[:, 1] * slope[:, 0] + dxr[:, 0] ** 2 * slope[:, 1]
+    ) / d_start
+    d_end = (x[:, -1] - x[:, -3])[:, None]
+    d[:, -1], dl[:, -2] = dx[:, -2], d_end[:, 0]
+    b[:, -1] = (
+        dxr[:, -1] ** 2 * slope[:, -2] + (2 * d_end + dxr[:, -1]) * dxr[:, -2] * slope[:, -1]
+    ) / d_end
+    rows = K * m
+    _, _, _, s, info = _GTSV(
+        dl.reshape(rows)[:-1],
+        d.reshape(rows),
+        du.reshape(rows)[:-1],
+        b.reshape(rows, nq),
+        overwrite_dl=1,
+        overwrite_d=1,
+        overwrite_du=1,
+        overwrite_b=1,
+    )
+    if info != 0:
+        raise DrakeRelaxError("path: the re-spline's system is singular")
+    s = s.reshape(K, m, nq)
+    # scipy's CubicHermiteSpline from the slopes s at the knots.
+    t = (s[:, :-1] + s[:, 1:] - 2 * slope) / dxr
+    c = np.empty((K, 4, m - 1, nq))
+    c[:, 0] = t / dxr
+    c[:, 1] = (slope - s[:, :-1]) / dxr - t
+    c[:, 2] = s[:, :-1]
+    c[:, 3] = y[:, :-1]
+    return c
+
+
+_GTSV = get_lapack_funcs("gtsv", (np.zeros(1),))
+
+
+class PathBatch:
+    """K joint paths Q̃_k(σ) of one size, as stacked arrays (the builder's output).
+
+    Attributes
+    ----------
+    x : ndarray, shape (K, m)
+        Knots (normalised arc length) of each re-spline.
+    c : ndarray, shape (K, 4, m - 1, nq)
+        Their cubic coefficients, scipy's PPoly layout per path.
+    via_q : ndarray, shape (K, n, nq)
+    via_sigma : ndarray, shape (K, n)
+    length : ndarray, shape (K,)
+        Tool-point path lengths in m.
+    errors : list of (DrakeRelaxError or None)
+        Why path k could not be built (its arrays then hold a placeholder).
+    """
+
+    def __init__(self, x, c, via_q, via_sigma, length, errors):
+        self.x, self.c, self.via_q = x, c, via_q
+        self.via_sigma, self.length, self.errors = via_sigma, length, errors
+
+    def trajectory(self, k, motion_law, joint_names):
+        """Path k under ``motion_law`` as a :class:`JointTrajectory`."""
+        if self.errors[k] is not None:
+            raise self.errors[k]
+        spline = PPoly.construct_fast(self.c[k], self.x[k])
+        return JointTrajectory(
+            spline,
+            motion_law,
+            self.via_q[k],
+            self.via_sigma[k],
+            float(self.length[k]),
+            joint_names,
+        )
+
+    def derivatives(self, sigma):
+        """Q̃_k and its first three derivatives at the arc lengths ``sigma`` (N,) on every
+        path at once: four arrays (K, N, nq), as :meth:`JointTrajectory.path_derivatives`
+        computes them path by path."""
+        x, c = self.x, self.c
+        K, m = x.shape
+        sigma = np.clip(np.asarray(sigma, float), 0.0, 1.0)
+        if K == 1:
+            piece = np.searchsorted(x[0], sigma, side="right")[None] - 1
+        else:
+            # One search over all paths: path k's knots and queries shifted by 2k (σ is
+            # in [0, 1]). The shift can round a query onto a knot just above it, and
+            # only that (rounding is monotone): step back where it did.
+            shift = 2.0 * np.arange(K)[:, None]
+            found = np.searchsorted((x + shift).ravel(), (sigma + shift).ravel(), side="right")
+            piece = found.reshape(K, -1) - 1 - m * np.arange(K)[:, None]
+        piece = np.clip(piece, 0, m - 2)
+        if K > 1:
+            piece -= (np.take_along_axis(x, piece, 1) > sigma) & (piece > 0)
+        h = (sigma - np.take_along_axis(x, piece, 1))[:, :, None]
+        rows = c.reshape(K * 4 * (m - 1), -1)
+        first = piece + (4 * (m - 1)) * np.arange(K)[:, None]
+        c3, c2, c1, c0 = (rows[first + r * (m - 1)] for r in range(4))
+        return (
+            ((c3 * h + c2) * h + c1) * h + c0,
+            (3.0 * c3 * h + 2.0 * c2) * h + c1,
+            6.0 * c3 * h + 2.0 * c2,
+            6.0 * c3,
+        )
+
+
+def build_paths(robot, via_q, duration, sample_rate_hz, resolution=None):
+    """Build the joint paths Q̃(σ) of K sets of via configurations at once (GetTraj).
+
+    Parameters
+    ----------
+    robot : Robot
+    via_q : array-like, shape (K, n, nq)
+        IK solutions at the via-points of each path, n ≥ 2.
+    duration : float
+        The motion law's duration T (with the rate it sets the dense grid).
+    sample_rate_hz : float
+        Sets the dense grid: step 1/(f·T) in λ, as in the paper.
+    resolution : Resolution, optional
+
+    Returns
+    -------
+    PathBatch
+        A path that cannot be parameterised by arc length has its error in ``errors``.
+    """
+    resolution = resolution or Resolution()
+    via_q = np.asarray(via_q, float)
+    K, n, nq = via_q.shape
+    if n < 2:
+        raise DrakeRelaxError("path: needs at least 2 via-points")
+    # Dense λ grid with every via-point on it, at least f·T steps over the path.
+    per_segment = max(2, math.ceil(sample_rate_hz * duration / (n - 1)))
+    per_segment *= resolution.arc_length
+    M = _dense_layout(n, per_segment)
+    D = M.shape[0]
+    q_dense = np.matmul(M, via_q)  # (K, D, nq)
+    p_dense = robot.tool_positions(q_dense.reshape(K * D, nq)).reshape(K, D, 3)
+    delta = np.diff(p_dense, axis=1)
+    steps = np.sqrt(np.einsum("kij,kij->ki", delta, delta))
+    arc = np.zeros((K, D))
+    np.cumsum(steps, axis=1, out=arc[:, 1:])
+    length = arc[:, -1].copy()
+    errors = [None] * K
+    for k in np.flatnonzero(~(length > 1e-9) | np.any(steps <= 1e-12 * length[:, None], axis=1)):
+        errors[k] = _degenerate(steps[k], length[k], per_segment)
+        arc[k], length[k] = np.linspace(0.0, 1.0, D), 1.0  # a placeholder that solves
+    sigma = arc / length[:, None]
+    keep = slice(None, None, resolution.respline)
+    knots_sigma, knots_q = sigma[:, keep], q_dense[:, keep]
+    if (D - 1) % resolution.respline:
+        knots_sigma = np.concatenate([knots_sigma, np.ones((K, 1))], axis=1)
+        knots_q = np.concatenate([knots_q, q_dense[:, -1:]], axis=1)
+    if knots_sigma.shape[1] >= 4:
+        c = _not_a_knot(knots_sigma, knots_q)
+    else:  # too few knots for the stacked solve: scipy's own special cases
+        c = np.stack([CubicSpline(xk, yk, axis=0).c for xk, yk in zip(knots_sigma, knots_q)])
+    return PathBatch(knots_sigma, c, via_q, sigma[:, ::per_segment], length, errors)
+
+
+def _degenerate(steps, length, per_segment):
+    if not length > 1e-9:
+        return DrakeRelaxError("path: the tool point does not move (zero path length)")
+    segment = int(np.flatnonzero(steps <= 1e-12 * length)[0]) // per_segment
+    return DrakeRelaxError(
+        f"path: the tool point stands still between via-points "
+        f"{segment} and {segment + 1}; the arc length cannot "
+        "parameterise it"
+    )
+
+
 def build_trajectory(robot, via_q, motion_law, sample_rate_hz, resolution=None):
     """Build q(t) through the via configurations under the motion law (GetTraj).
 
@@ -157,39 +376,8 @@ def build_trajectory(robot, via_q, motion_law, sample_rate_hz, resolution=None):
     -------
     JointTrajectory
     """
-    resolution = resolution or Resolution()
     via_q = np.asarray(via_q, float)
-    n = via_q.shape[0]
-    if n < 2:
+    if via_q.ndim != 2 or via_q.shape[0] < 2:
         raise DrakeRelaxError("path: needs at least 2 via-points")
-    lam = np.linspace(0.0, 1.0, n)
-    joint_path = CubicSpline(lam, via_q, axis=0)
-    # Dense λ grid with every via-point on it, at least f·T steps over the path.
-    per_segment = max(2, math.ceil(sample_rate_hz * motion_law.duration / (n - 1)))
-    per_segment *= resolution.arc_length
-    lam_dense = np.linspace(0.0, 1.0, (n - 1) * per_segment + 1)
-    q_dense = joint_path(lam_dense)
-    q_dense[::per_segment] = via_q  # exact at the via-points, not just to round-off
-    p_dense = robot.tool_positions(q_dense)
-    steps = np.linalg.norm(np.diff(p_dense, axis=0), axis=1)
-    arc = np.concatenate([[0.0], np.cumsum(steps)])
-    length = float(arc[-1])
-    if not length > 1e-9:
-        raise DrakeRelaxError("path: the tool point does not move (zero path length)")
-    if np.any(steps <= 1e-12 * length):
-        segment = int(np.flatnonzero(steps <= 1e-12 * length)[0]) // per_segment
-        raise DrakeRelaxError(
-            f"path: the tool point stands still between via-points "
-            f"{segment} and {segment + 1}; the arc length cannot "
-            "parameterise it"
-        )
-    sigma = arc / length
-    keep = slice(None, None, resolution.respline) if resolution.respline > 1 else slice(None)
-    knots_sigma, knots_q = sigma[keep], q_dense[keep]
-    if knots_sigma[-1] != 1.0:
-        knots_sigma = np.append(knots_sigma, 1.0)
-        knots_q = np.vstack([knots_q, q_dense[-1]])
-    path_spline = CubicSpline(knots_sigma, knots_q, axis=0)
-    return JointTrajectory(
-        path_spline, motion_law, via_q, sigma[::per_segment], length, robot.joint_names
-    )
+    paths = build_paths(robot, via_q[None], motion_law.duration, sample_rate_hz, resolution)
+    return paths.trajectory(0, motion_law, robot.joint_names)

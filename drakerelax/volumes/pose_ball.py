@@ -27,6 +27,10 @@ from drakerelax.volumes.base import (
 )
 from drakerelax.volumes.meshes import sphere_mesh
 
+#: Smallest drawn ball radius, in units of the report's glyph scale (a tenth of the
+#: tool path's extent, at least 5 cm): 0.2 × scale = 2 % of the extent.
+MIN_DRAWN_RADIUS = 0.2
+
 
 @dataclass
 class PoseBallSpec:
@@ -130,8 +134,12 @@ class PoseBall(ViaVolume):
         return f"pose_ball ρ={self.radius:g} m, {math.degrees(self.axis_tolerance):g}°"
 
     def glyphs(self, scale):
+        """The ball (drawn at least ``MIN_DRAWN_RADIUS × scale``, so that a 3 mm ball stays
+        visible in a metre-sized scene: a drawing minimum, not the volume) and the cone
+        of admitted approach axes."""
         glyphs = axis_glyphs(self.position, self.R0[:, 2], self.axis_tolerance, 0.5 * scale)
         if self.radius > 0:
-            vertices, faces = sphere_mesh(self.position, self.radius)
+            radius = max(self.radius, MIN_DRAWN_RADIUS * scale)
+            vertices, faces = sphere_mesh(self.position, radius)
             glyphs.insert(0, Glyph("mesh", "ball", "ball", vertices, faces))
         return glyphs

@@ -8,7 +8,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 
 from drakerelax._validate import non_negative, positive, unit, vector3
 from drakerelax.errors import DrakeRelaxError
-from drakerelax.geometry import angle_between, roll_about_z, rotation_about
+from drakerelax.geometry import angle_between, cross3, roll_about_z, rotation_about
 from drakerelax.volumes.base import (
     IK_SLACK,
     TOL_M,
@@ -91,7 +91,7 @@ class TruncatedCone(ViaVolume):
             )
         e1 = self.x_hint - np.dot(self.x_hint, self.direction) * self.direction
         self._e1 = e1 / np.linalg.norm(e1)
-        self._e2 = np.cross(self.direction, self._e1)
+        self._e2 = cross3(self.direction, self._e1)
         self.parameter_names = ["dr", "tilt_x", "tilt_y"]
         lower = [-self.distance_tolerance, -self.angle_tolerance, -self.angle_tolerance]
         if self.roll_tolerance > 0:
@@ -117,7 +117,7 @@ class TruncatedCone(ViaVolume):
         onto the plane ⟂ z (DESIGN.md's roll reference)."""
         x = self.x_hint - np.dot(self.x_hint, z) * z
         x = x / np.linalg.norm(x)
-        return np.column_stack([x, np.cross(z, x), z])
+        return np.column_stack([x, cross3(z, x), z])
 
     def pose(self, u):
         u = np.asarray(u, float)

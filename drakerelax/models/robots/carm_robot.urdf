@@ -2,7 +2,7 @@
 <!--
   carm_robot: floor-mounted six-axis heavy-payload industrial arm (KUKA KR 210/240
   class, e.g. KR 210 R2700) carrying a C-arm X-ray device at its flange.
-  Primitive geometry only (boxes, cylinders, spheres); no meshes, no package:// URIs.
+  Primitive geometry only (boxes, cylinders; collision spheres); no meshes, no package:// URIs.
 
   Kinematics (Brandstoetter, Angerer, Hofbaur, "An analytical solution of the
   inverse kinematics problem of industrial serial manipulators with an
@@ -53,8 +53,22 @@
   The C (radius 0.9 m, plane z_F = 0.3, centred on the isocenter) runs from the
   source side (-y of the isocenter) round the back (-x, where the mounting
   bracket from the flange meets it) to the detector side (+y).
+
+  Collision geometry: spheres only, each covering one visual primitive or a stretch of
+  it (radius ≥ the half-diagonal of the part it covers, plus half the spacing between
+  neighbouring spheres), so the spheres contain every visual solid: a conservative
+  cover, 1-10 cm proud of the surfaces. 86 spheres: base 1, link_1 5, link_2 7,
+  link_3 5, link_4 4, link_5 2, link_6 1, C-arm 61 (mount 3, the C 26 of r 0.09 m
+  every 7.2 deg on its 0.9 m arc, source 3, detector support 4, flat panel 5 x 5).
+  Spheres make the search's clearance model exact and cheap (drakerelax.check.clearance:
+  sphere-to-box, -cylinder and -sphere distances in numpy, the same numbers Drake's
+  scene graph gives). Collision filters: Drake ignores bodies joined by a joint; the
+  groups below also ignore the shoulder (base_link, link_1, link_2) and the wrist
+  (link_4, link_5, link_6, flange, carm) among themselves: their covering spheres
+  overlap in every one of 200 random configurations (measured), so they would always
+  report contact. Everything else against everything else is checked.
 -->
-<robot name="carm_robot">
+<robot name="carm_robot" xmlns:drake="http://drake.mit.edu">
   <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
   <material name="dark_grey"><color rgba="0.2 0.2 0.2 1.0"/></material>
   <material name="black"><color rgba="0.05 0.05 0.05 1.0"/></material>
@@ -79,6 +93,10 @@
       <geometry><box size="1.0 1.0 0.02"/></geometry>
       <material name="black"/>
     </visual>
+    <collision name="base_link_sphere_00">
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <geometry><sphere radius="0.47"/></geometry>
+    </collision>
   </link>
 
   <link name="link_1">
@@ -107,6 +125,26 @@
       <geometry><cylinder radius="0.12" length="0.25"/></geometry>
       <material name="dark_grey"/>
     </visual>
+    <collision name="link_1_sphere_00">
+      <origin xyz="0 0 0.33" rpy="0 0 0"/>
+      <geometry><sphere radius="0.4"/></geometry>
+    </collision>
+    <collision name="link_1_sphere_01">
+      <origin xyz="0.2 0 0.55" rpy="0 0 0"/>
+      <geometry><sphere radius="0.405"/></geometry>
+    </collision>
+    <collision name="link_1_sphere_02">
+      <origin xyz="0.35 0.14 0.675" rpy="0 0 0"/>
+      <geometry><sphere radius="0.29"/></geometry>
+    </collision>
+    <collision name="link_1_sphere_03">
+      <origin xyz="0.35 -0.14 0.675" rpy="0 0 0"/>
+      <geometry><sphere radius="0.29"/></geometry>
+    </collision>
+    <collision name="link_1_sphere_04">
+      <origin xyz="0.15 -0.3 0.55" rpy="0 0 0"/>
+      <geometry><sphere radius="0.175"/></geometry>
+    </collision>
   </link>
 
   <link name="link_2">
@@ -130,6 +168,42 @@
       <geometry><cylinder radius="0.2" length="0.36"/></geometry>
       <material name="kuka_orange"/>
     </visual>
+    <collision name="link_2_sphere_00">
+      <origin xyz="0 -0.09 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.22"/></geometry>
+    </collision>
+    <collision name="link_2_sphere_01">
+      <origin xyz="0 0.09 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.22"/></geometry>
+    </collision>
+    <collision name="link_2_sphere_02">
+      <origin xyz="0 0 0.2" rpy="0 0 0"/>
+      <geometry><sphere radius="0.23"/></geometry>
+    </collision>
+    <collision name="link_2_sphere_03">
+      <origin xyz="0 0 0.4" rpy="0 0 0"/>
+      <geometry><sphere radius="0.23"/></geometry>
+    </collision>
+    <collision name="link_2_sphere_04">
+      <origin xyz="0 0 0.6" rpy="0 0 0"/>
+      <geometry><sphere radius="0.23"/></geometry>
+    </collision>
+    <collision name="link_2_sphere_05">
+      <origin xyz="0 0 0.8" rpy="0 0 0"/>
+      <geometry><sphere radius="0.23"/></geometry>
+    </collision>
+    <collision name="link_2_sphere_06">
+      <origin xyz="0 0 0.95" rpy="0 0 0"/>
+      <geometry><sphere radius="0.23"/></geometry>
+    </collision>
+    <collision name="link_2_sphere_07">
+      <origin xyz="0 -0.09 1.15" rpy="0 0 0"/>
+      <geometry><sphere radius="0.22"/></geometry>
+    </collision>
+    <collision name="link_2_sphere_08">
+      <origin xyz="0 0.09 1.15" rpy="0 0 0"/>
+      <geometry><sphere radius="0.22"/></geometry>
+    </collision>
   </link>
 
   <link name="link_3">
@@ -153,6 +227,98 @@
       <geometry><cylinder radius="0.14" length="0.2"/></geometry>
       <material name="dark_grey"/>
     </visual>
+    <collision name="link_3_sphere_00">
+      <origin xyz="0 -0.085 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.217"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_01">
+      <origin xyz="0 0.085 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.217"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_02">
+      <origin xyz="-0.13 -0.085 -0.044" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_03">
+      <origin xyz="-0.13 -0.085 0.126" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_04">
+      <origin xyz="-0.13 0.085 -0.044" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_05">
+      <origin xyz="-0.13 0.085 0.126" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_06">
+      <origin xyz="0.01 -0.085 -0.044" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_07">
+      <origin xyz="0.01 -0.085 0.126" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_08">
+      <origin xyz="0.01 0.085 -0.044" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_09">
+      <origin xyz="0.01 0.085 0.126" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_10">
+      <origin xyz="0.15 -0.085 -0.044" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_11">
+      <origin xyz="0.15 -0.085 0.126" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_12">
+      <origin xyz="0.15 0.085 -0.044" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_13">
+      <origin xyz="0.15 0.085 0.126" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_14">
+      <origin xyz="0.29 -0.085 -0.044" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_15">
+      <origin xyz="0.29 -0.085 0.126" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_16">
+      <origin xyz="0.29 0.085 -0.044" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_17">
+      <origin xyz="0.29 0.085 0.126" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_18">
+      <origin xyz="0.43 -0.085 -0.044" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_19">
+      <origin xyz="0.43 -0.085 0.126" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_20">
+      <origin xyz="0.43 0.085 -0.044" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_21">
+      <origin xyz="0.43 0.085 0.126" rpy="0 0 0"/>
+      <geometry><sphere radius="0.139"/></geometry>
+    </collision>
+    <collision name="link_3_sphere_22">
+      <origin xyz="-0.3 0 0.08" rpy="0 0 0"/>
+      <geometry><sphere radius="0.17"/></geometry>
+    </collision>
   </link>
 
   <link name="link_4">
@@ -171,6 +337,22 @@
       <geometry><box size="0.16 0.3 0.18"/></geometry>
       <material name="kuka_orange"/>
     </visual>
+    <collision name="link_4_sphere_00">
+      <origin xyz="0.05 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.165"/></geometry>
+    </collision>
+    <collision name="link_4_sphere_01">
+      <origin xyz="0.25 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.165"/></geometry>
+    </collision>
+    <collision name="link_4_sphere_02">
+      <origin xyz="0.45 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.165"/></geometry>
+    </collision>
+    <collision name="link_4_sphere_03">
+      <origin xyz="0.62 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.195"/></geometry>
+    </collision>
   </link>
 
   <link name="link_5">
@@ -189,6 +371,14 @@
       <geometry><cylinder radius="0.09" length="0.2"/></geometry>
       <material name="kuka_orange"/>
     </visual>
+    <collision name="link_5_sphere_00">
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.156"/></geometry>
+    </collision>
+    <collision name="link_5_sphere_01">
+      <origin xyz="0.1 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.135"/></geometry>
+    </collision>
   </link>
 
   <link name="link_6">
@@ -202,6 +392,10 @@
       <geometry><cylinder radius="0.1" length="0.04"/></geometry>
       <material name="steel"/>
     </visual>
+    <collision name="link_6_sphere_00">
+      <origin xyz="-0.02 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.105"/></geometry>
+    </collision>
   </link>
 
   <joint name="joint_a1" type="revolute">
@@ -373,6 +567,250 @@
       <geometry><box size="0.45 0.06 0.45"/></geometry>
       <material name="detector_blue"/>
     </visual>
+    <collision name="carm_sphere_00">
+      <origin xyz="0 0 0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.13"/></geometry>
+    </collision>
+    <collision name="carm_sphere_01">
+      <origin xyz="0 0 0.16" rpy="0 0 0"/>
+      <geometry><sphere radius="0.17"/></geometry>
+    </collision>
+    <collision name="carm_sphere_02">
+      <origin xyz="0 0 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.205"/></geometry>
+    </collision>
+    <collision name="carm_sphere_03">
+      <origin xyz="0.9 0.9 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_04">
+      <origin xyz="0.7872 0.892903 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_05">
+      <origin xyz="0.676179 0.871725 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_06">
+      <origin xyz="0.568688 0.836799 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_07">
+      <origin xyz="0.466422 0.788676 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_08">
+      <origin xyz="0.370993 0.728115 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_09">
+      <origin xyz="0.283908 0.656072 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_10">
+      <origin xyz="0.206538 0.573682 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_11">
+      <origin xyz="0.140105 0.482244 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_12">
+      <origin xyz="0.0856557 0.383201 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_13">
+      <origin xyz="0.0440491 0.278115 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_14">
+      <origin xyz="0.0159415 0.168643 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_15">
+      <origin xyz="0.00177594 0.0565115 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_16">
+      <origin xyz="0.00177594 -0.0565115 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_17">
+      <origin xyz="0.0159415 -0.168643 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_18">
+      <origin xyz="0.0440491 -0.278115 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_19">
+      <origin xyz="0.0856557 -0.383201 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_20">
+      <origin xyz="0.140105 -0.482244 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_21">
+      <origin xyz="0.206538 -0.573682 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_22">
+      <origin xyz="0.283908 -0.656072 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_23">
+      <origin xyz="0.370993 -0.728115 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_24">
+      <origin xyz="0.466422 -0.788676 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_25">
+      <origin xyz="0.568688 -0.836799 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_26">
+      <origin xyz="0.676179 -0.871725 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_27">
+      <origin xyz="0.7872 -0.892903 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_28">
+      <origin xyz="0.9 -0.9 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_29">
+      <origin xyz="0.9 -0.86 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.1"/></geometry>
+    </collision>
+    <collision name="carm_sphere_30">
+      <origin xyz="0.9 -0.8 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.15"/></geometry>
+    </collision>
+    <collision name="carm_sphere_31">
+      <origin xyz="0.9 -0.67 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.105"/></geometry>
+    </collision>
+    <collision name="carm_sphere_32">
+      <origin xyz="0.9 0.53 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_33">
+      <origin xyz="0.9 0.64 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_34">
+      <origin xyz="0.9 0.75 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_35">
+      <origin xyz="0.9 0.86 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="carm_sphere_36">
+      <origin xyz="0.72 0.48 0.12" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_37">
+      <origin xyz="0.72 0.48 0.21" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_38">
+      <origin xyz="0.72 0.48 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_39">
+      <origin xyz="0.72 0.48 0.39" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_40">
+      <origin xyz="0.72 0.48 0.48" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_41">
+      <origin xyz="0.81 0.48 0.12" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_42">
+      <origin xyz="0.81 0.48 0.21" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_43">
+      <origin xyz="0.81 0.48 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_44">
+      <origin xyz="0.81 0.48 0.39" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_45">
+      <origin xyz="0.81 0.48 0.48" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_46">
+      <origin xyz="0.9 0.48 0.12" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_47">
+      <origin xyz="0.9 0.48 0.21" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_48">
+      <origin xyz="0.9 0.48 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_49">
+      <origin xyz="0.9 0.48 0.39" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_50">
+      <origin xyz="0.9 0.48 0.48" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_51">
+      <origin xyz="0.99 0.48 0.12" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_52">
+      <origin xyz="0.99 0.48 0.21" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_53">
+      <origin xyz="0.99 0.48 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_54">
+      <origin xyz="0.99 0.48 0.39" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_55">
+      <origin xyz="0.99 0.48 0.48" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_56">
+      <origin xyz="1.08 0.48 0.12" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_57">
+      <origin xyz="1.08 0.48 0.21" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_58">
+      <origin xyz="1.08 0.48 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_59">
+      <origin xyz="1.08 0.48 0.39" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
+    <collision name="carm_sphere_60">
+      <origin xyz="1.08 0.48 0.48" rpy="0 0 0"/>
+      <geometry><sphere radius="0.071"/></geometry>
+    </collision>
   </link>
   <joint name="joint_carm" type="fixed">
     <parent link="flange"/>
@@ -403,5 +841,21 @@
     <child link="detector"/>
     <origin xyz="0.9 0.45 0.3" rpy="-0.78539816339744828 -1.5707963267948966 -0.78539816339744828"/>
   </joint>
+
+  <!-- Collision filters (see the collision-geometry note at the top of this file). -->
+  <drake:collision_filter_group name="shoulder">
+    <drake:member link="base_link"/>
+    <drake:member link="link_1"/>
+    <drake:member link="link_2"/>
+    <drake:ignored_collision_filter_group name="shoulder"/>
+  </drake:collision_filter_group>
+  <drake:collision_filter_group name="wrist">
+    <drake:member link="link_4"/>
+    <drake:member link="link_5"/>
+    <drake:member link="link_6"/>
+    <drake:member link="flange"/>
+    <drake:member link="carm"/>
+    <drake:ignored_collision_filter_group name="wrist"/>
+  </drake:collision_filter_group>
 
 </robot>

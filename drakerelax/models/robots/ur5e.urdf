@@ -21,8 +21,15 @@
   base 4.0, shoulder 3.761, upper arm 8.058, forearm 2.846, wrist_1 1.37,
   wrist_2 1.3, wrist_3 0.365 kg (total ~21.7 kg). Inertias are solid-cylinder
   approximations; centres of mass approximate.
+
+  Collision geometry: 17 spheres, each covering one visual cylinder or a stretch of it
+  (radius ≥ the half-diagonal of the part it covers plus half the spacing), a
+  conservative cover of every visual solid. Collision filters: the shoulder
+  (base_link .. upper_arm_link) and the wrist (wrist_1_link .. tool0) are ignored
+  among themselves, as their spheres overlap in every one of 200 random configurations
+  (measured); Drake already ignores bodies joined by a joint.
 -->
-<robot name="ur5e">
+<robot name="ur5e" xmlns:drake="http://drake.mit.edu">
   <material name="ur_grey"><color rgba="0.7 0.7 0.72 1.0"/></material>
   <material name="ur_blue"><color rgba="0.35 0.6 0.85 1.0"/></material>
   <material name="ur_dark"><color rgba="0.15 0.15 0.15 1.0"/></material>
@@ -41,6 +48,10 @@
       <geometry><cylinder radius="0.075" length="0.09"/></geometry>
       <material name="ur_grey"/>
     </visual>
+    <collision name="base_link_inertia_sphere_00">
+      <origin xyz="0 0 0.045" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
   </link>
 
   <link name="shoulder_link">
@@ -59,6 +70,14 @@
       <geometry><cylinder radius="0.06" length="0.12"/></geometry>
       <material name="ur_blue"/>
     </visual>
+    <collision name="shoulder_link_sphere_00">
+      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.1"/></geometry>
+    </collision>
+    <collision name="shoulder_link_sphere_01">
+      <origin xyz="0 -0.06 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.085"/></geometry>
+    </collision>
   </link>
 
   <link name="upper_arm_link">
@@ -82,6 +101,30 @@
       <geometry><cylinder radius="0.058" length="0.13"/></geometry>
       <material name="ur_blue"/>
     </visual>
+    <collision name="upper_arm_link_sphere_00">
+      <origin xyz="0 0 0.07" rpy="0 0 0"/>
+      <geometry><sphere radius="0.094"/></geometry>
+    </collision>
+    <collision name="upper_arm_link_sphere_01">
+      <origin xyz="-0.07 0 0.138" rpy="0 0 0"/>
+      <geometry><sphere radius="0.066"/></geometry>
+    </collision>
+    <collision name="upper_arm_link_sphere_02">
+      <origin xyz="-0.165 0 0.138" rpy="0 0 0"/>
+      <geometry><sphere radius="0.066"/></geometry>
+    </collision>
+    <collision name="upper_arm_link_sphere_03">
+      <origin xyz="-0.26 0 0.138" rpy="0 0 0"/>
+      <geometry><sphere radius="0.066"/></geometry>
+    </collision>
+    <collision name="upper_arm_link_sphere_04">
+      <origin xyz="-0.355 0 0.138" rpy="0 0 0"/>
+      <geometry><sphere radius="0.066"/></geometry>
+    </collision>
+    <collision name="upper_arm_link_sphere_05">
+      <origin xyz="-0.425 0 0.1" rpy="0 0 0"/>
+      <geometry><sphere radius="0.088"/></geometry>
+    </collision>
   </link>
 
   <link name="forearm_link">
@@ -100,6 +143,26 @@
       <geometry><cylinder radius="0.045" length="0.12"/></geometry>
       <material name="ur_blue"/>
     </visual>
+    <collision name="forearm_link_sphere_00">
+      <origin xyz="-0.065 0 0.03" rpy="0 0 0"/>
+      <geometry><sphere radius="0.056"/></geometry>
+    </collision>
+    <collision name="forearm_link_sphere_01">
+      <origin xyz="-0.145 0 0.03" rpy="0 0 0"/>
+      <geometry><sphere radius="0.056"/></geometry>
+    </collision>
+    <collision name="forearm_link_sphere_02">
+      <origin xyz="-0.225 0 0.03" rpy="0 0 0"/>
+      <geometry><sphere radius="0.056"/></geometry>
+    </collision>
+    <collision name="forearm_link_sphere_03">
+      <origin xyz="-0.305 0 0.03" rpy="0 0 0"/>
+      <geometry><sphere radius="0.056"/></geometry>
+    </collision>
+    <collision name="forearm_link_sphere_04">
+      <origin xyz="-0.3922 0 0.07" rpy="0 0 0"/>
+      <geometry><sphere radius="0.075"/></geometry>
+    </collision>
   </link>
 
   <link name="wrist_1_link">
@@ -113,6 +176,10 @@
       <geometry><cylinder radius="0.045" length="0.1"/></geometry>
       <material name="ur_blue"/>
     </visual>
+    <collision name="wrist_1_link_sphere_00">
+      <origin xyz="0 -0.04 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.067"/></geometry>
+    </collision>
   </link>
 
   <link name="wrist_2_link">
@@ -126,6 +193,10 @@
       <geometry><cylinder radius="0.045" length="0.1"/></geometry>
       <material name="ur_blue"/>
     </visual>
+    <collision name="wrist_2_link_sphere_00">
+      <origin xyz="0 0.04 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.067"/></geometry>
+    </collision>
   </link>
 
   <link name="wrist_3_link">
@@ -139,6 +210,10 @@
       <geometry><cylinder radius="0.045" length="0.04"/></geometry>
       <material name="ur_dark"/>
     </visual>
+    <collision name="wrist_3_link_sphere_00">
+      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </collision>
   </link>
 
   <link name="base">
@@ -222,5 +297,22 @@
     <child link="base"/>
     <origin xyz="0 0 0" rpy="0 0 3.141592653589793"/>
   </joint>
+
+  <!-- Collision filters (see the collision-geometry note at the top of this file). -->
+  <drake:collision_filter_group name="shoulder">
+    <drake:member link="base_link"/>
+    <drake:member link="base_link_inertia"/>
+    <drake:member link="shoulder_link"/>
+    <drake:member link="upper_arm_link"/>
+    <drake:ignored_collision_filter_group name="shoulder"/>
+  </drake:collision_filter_group>
+  <drake:collision_filter_group name="wrist">
+    <drake:member link="wrist_1_link"/>
+    <drake:member link="wrist_2_link"/>
+    <drake:member link="wrist_3_link"/>
+    <drake:member link="flange"/>
+    <drake:member link="tool0"/>
+    <drake:ignored_collision_filter_group name="wrist"/>
+  </drake:collision_filter_group>
 
 </robot>
