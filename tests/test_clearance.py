@@ -133,6 +133,14 @@ def test_final_check_agrees_with_an_independent_query_of_the_saved_csv(tmp_path)
     assert summary["clearance_pair"][1] in ("table", "patient")
     assert "initial_clearance" in summary
     assert summary["feasible"] == (summary["clearance_bound_m"] >= 0.05 and result.feasible)
+    # the user-facing checker re-derives the same clearance from the saved files
+    from drakerelax.testing import check_result
+
+    report = check_result(scenario, tmp_path)
+    assert summary["min_clearance_m"] - 1e-9 <= report.clearance.min_distance_m
+    assert report.clearance.min_distance_m <= summary["min_clearance_m"] + 0.002
+    with pytest.raises(AssertionError, match="clearance"):
+        report.assert_clearance()
 
 
 def test_scenario_without_environment_is_unchanged(case_a):

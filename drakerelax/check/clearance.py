@@ -663,3 +663,16 @@ def clearance_violations(clearance, self_margin=0.0):
             )
         )
     return out
+
+
+def clearance_on_grid(scenario, t, q):
+    """Drake's clearance of a scenario's robot along configurations ``q`` (N, nq) at times
+    ``t``, for :mod:`drakerelax.testing`: ``(min_distance_m, "a – b", time_s)``."""
+    spec = scenario.clearance
+    self_collision = bool(getattr(spec, "self_collision", True))
+    margin = float(getattr(spec, "min_distance", 0.0))
+    distance, pairs, _ = scene_graph_clearance(
+        scenario.robot, np.atleast_2d(q), np.asarray(t, float), margin, self_collision, 0.1
+    )
+    k = int(np.argmin(distance))
+    return float(distance[k]), " – ".join(pairs[k]), float(np.asarray(t)[k])
