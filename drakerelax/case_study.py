@@ -16,10 +16,19 @@ from drakerelax.search import optimize
 PAPER_FIGURES = {"A": (123.0, 26.0), "B": (30.2, 17.5)}
 
 #: What each case optimises (the table's "law" column).
-CASE_LAWS = {"A": "fixed", "B": "law first", "C": "law jointly"}
+CASE_LAWS = {"A": "fixed", "B": "law first", "C": "law jointly", "P": "fixed, patient"}
+
+#: The bundled scenario of each case; P is case A around a patient on a table, with a
+#: 5 cm clearance kept (``carm_patient.yaml``).
+CASE_SCENARIOS = {"A": "carm_case_a", "B": "carm_case_b", "C": "carm_case_c", "P": "carm_patient"}
 
 #: The methods the demo runs on each case by default, in table order.
-DEMO_METHODS = {"A": ("rubber_band", "minimax"), "B": ("rubber_band", "minimax"), "C": ("minimax",)}
+DEMO_METHODS = {
+    "A": ("rubber_band", "minimax"),
+    "B": ("rubber_band", "minimax"),
+    "C": ("minimax",),
+    "P": ("minimax",),
+}
 
 #: Columns of :func:`table_row`; :data:`TABLE_KEY` says what they mean.
 TABLE_HEADER = [
@@ -36,15 +45,16 @@ TABLE_HEADER = [
 ]
 TABLE_KEY = (
     "law: trapezoidal kept (A), its 11 nodes optimised before the path (B, the paper's) or\n"
-    "with it (C). initial, final: max joint jerk, rad/s³ (B: after its law search).\n"
+    "with it (C); P is case A around a patient on a table, a 5 cm clearance kept.\n"
+    "initial, final: max joint jerk, rad/s³ (B: after its law search).\n"
     "T_min s: the shortest traversal of the final path within the joint limits (toppra).\n"
     "paper: the paper's figures, on its own geometry."
 )
 
 
 def case_scenario(case, motion_law_iterations=None):
-    """The scenario of case "A", "B" or "C"; optionally fewer law sweeps (case B)."""
-    scenario = load_scenario(bundled_scenario(f"carm_case_{case.lower()}"))
+    """The scenario of case "A", "B", "C" or "P"; optionally fewer law sweeps (case B)."""
+    scenario = load_scenario(bundled_scenario(CASE_SCENARIOS[case.upper()]))
     search = scenario.optimizer.motion_law
     if search is not None and motion_law_iterations is not None:
         scenario.optimizer = dataclasses.replace(
@@ -117,6 +127,18 @@ def format_table(rows):
 
     top = line(header)
     return "\n".join([top, "-" * len(top)] + [line(row) for row in rows])
+
+
+def clearance_note(case, result):
+    """For a case with obstacles, the clearance of the initial and the final path."""
+    c, c0 = result.clearance, result.initial_clearance
+    if c is None:
+        return ""
+    return (
+        f"case {case.upper()}: clearance to the obstacles {1e3 * c0.min_clearance_m:.1f} mm "
+        f"(initial, {c0.pair[1]}) → {1e3 * c.min_clearance_m:.1f} mm ({c.pair[1]}), "
+        f"margin {1e3 * c.min_distance:.0f} mm"
+    )
 
 
 def law_search_note(case, result):

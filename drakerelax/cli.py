@@ -18,6 +18,7 @@ from pathlib import Path
 from drakerelax.case_study import (
     DEMO_METHODS,
     TABLE_KEY,
+    clearance_note,
     format_table,
     law_search_note,
     paper_row,
@@ -92,7 +93,7 @@ def _envelope_line(result):
 
 
 def cmd_demo(args):
-    cases = ["A", "B", "C"] if args.case is None else [args.case.upper()]
+    cases = ["A", "B", "C", "P"] if args.case is None else [args.case.upper()]
     methods = args.methods.split(",") if args.methods else None
     if args.report and not args.out:
         args.out = "out"  # each report goes next to its case's files: out/case_x/
@@ -123,6 +124,8 @@ def cmd_demo(args):
                     print(f"case {case}: report written to {report.resolve()}")
             if result.motion_law_history and method == "rubber_band":
                 notes.append(law_search_note(case, result))
+            if result.clearance is not None:
+                notes.append(clearance_note(case, result))
     print(
         f"C-arm case study: T = {results[0].duration_s:g} s, "
         f"{results[0].sample_rate_hz:g} Hz, cost max joint jerk (paper eq. 1)"
@@ -437,7 +440,9 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="run the paper's C-arm case study and print the table")
     demo.add_argument(
-        "--case", choices=["A", "B", "C", "a", "b", "c"], help="one case (default: all three)"
+        "--case",
+        choices=["A", "B", "C", "P", "a", "b", "c", "p"],
+        help="one case (default: all; P is case A around a patient, with clearance)",
     )
     demo.add_argument(
         "--methods",
