@@ -74,10 +74,6 @@ class Clearance:
     def time_s(self):
         return float(self.t[self.worst])
 
-    @property
-    def ok(self):
-        return self.bound >= self.min_distance
-
     def as_dict(self):
         return {
             "min_clearance_m": self.min_clearance_m,

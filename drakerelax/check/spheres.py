@@ -150,6 +150,7 @@ class SphereModel:
                     ]
                     if pairs:
                         self._cluster_pairs[(a, b)] = np.array(pairs, int)
+        self._arrays = self._kernel_arrays()
 
     @staticmethod
     def _moving_bodies(plant, robot):
@@ -232,11 +233,6 @@ class SphereModel:
         """World positions (3, N, M) of points ``local`` (M, 3) on bodies ``body`` (M,)."""
         world = np.einsum("mnij,mj->mni", R[body], local) + p[body]
         return np.transpose(world, (2, 1, 0))
-
-    def centres(self, Q):
-        """Sphere centres in the world, shape (N, S, 3), for configurations Q (N, nq)."""
-        R, p = self._body_poses(Q)
-        return np.moveaxis(self._place(R, p, self._body_of, self._centre_B), 0, 2)
 
     def _obstacle_distance(self, o, x, y, z):
         """Signed distance of points (x, y, z) (each (N, M)) to obstacle ``o``'s solid."""
@@ -332,35 +328,31 @@ class SphereModel:
 
     def _kernel_arrays(self):
         """The model as the flat arrays of :func:`clearance_kernel.interval_bounds`."""
-        if getattr(self, "_arrays", None) is None:
-            kinds = {"sphere": 0, "box": 1, "cylinder": 2}
-            o = self.obstacles
-            sizes = np.zeros((len(o), 3))
-            for k, (_, _, size, _, _) in enumerate(o):
-                sizes[k, : len(size)] = size
-            keys = list(self._cluster_pairs)
-            counts = [len(self._cluster_pairs[key]) for key in keys]
-            self._arrays = dict(
-                members=np.concatenate(self._clusters).astype(np.int64),
-                member_start=np.cumsum([0] + [len(c) for c in self._clusters]).astype(np.int64),
-                kinds=np.array([kinds[k] for k, *_ in o], np.int64),
-                Rs=np.array([X.rotation().matrix() for _, X, *_ in o]).reshape(-1, 3, 3),
-                ts=np.array([X.translation() for _, X, *_ in o]).reshape(-1, 3),
-                sizes=sizes,
-                sphere_checked=self._checked,
-                cluster_checked=np.array(
-                    [[self._checked[c, k].any() for k in range(len(o))] for c in self._clusters],
-                    bool,
-                ).reshape(-1, len(o)),
-                cpairs=np.array(keys, np.int64).reshape(-1, 2),
-                pair_start=np.cumsum([0] + counts).astype(np.int64),
-                spairs=(
-                    np.concatenate([self._cluster_pairs[k] for k in keys])
-                    if keys
-                    else np.zeros((0, 2))
-                ).astype(np.int64),
-            )
-        return self._arrays
+        kinds = {"sphere": 0, "box": 1, "cylinder": 2}
+        o = self.obstacles
+        sizes = np.zeros((len(o), 3))
+        for k, (_, _, size, _, _) in enumerate(o):
+            sizes[k, : len(size)] = size
+        keys = list(self._cluster_pairs)
+        counts = [len(self._cluster_pairs[key]) for key in keys]
+        return dict(
+            members=np.concatenate(self._clusters).astype(np.int64),
+            member_start=np.cumsum([0] + [len(c) for c in self._clusters]).astype(np.int64),
+            kinds=np.array([kinds[k] for k, *_ in o], np.int64),
+            Rs=np.array([X.rotation().matrix() for _, X, *_ in o]).reshape(-1, 3, 3),
+            ts=np.array([X.translation() for _, X, *_ in o]).reshape(-1, 3),
+            sizes=sizes,
+            sphere_checked=self._checked,
+            cluster_checked=np.array(
+                [[self._checked[c, k].any() for k in range(len(o))] for c in self._clusters],
+                bool,
+            ).reshape(-1, len(o)),
+            cpairs=np.array(keys, np.int64).reshape(-1, 2),
+            pair_start=np.cumsum([0] + counts).astype(np.int64),
+            spairs=(
+                np.concatenate([self._cluster_pairs[k] for k in keys]) if keys else np.zeros((0, 2))
+            ).astype(np.int64),
+        )
 
     def interval_bounds_compiled(self, Q, threshold=0.01):
         """:meth:`interval_bounds` by the compiled loop of :mod:`clearance_kernel`."""
@@ -372,7 +364,7 @@ class SphereModel:
         R, p = np.ascontiguousarray(R), np.ascontiguousarray(p)
         sc = clearance_kernel.place(R, p, self._body_of, self._centre_B)
         cc = clearance_kernel.place(R, p, self._cluster_body, self._cluster_centre)
-        a = self._kernel_arrays()
+        a = self._arrays
         return clearance_kernel.interval_bounds(
             sc,
             self.radii,
@@ -422,9 +414,3 @@ class SphereModel:
                 names[m] = (self.sphere_names[i[k[m]]], self.sphere_names[j[k[m]]])
             best = np.where(closer, d[rows, k], best)
         return best, names
-
-    def motion_slack(self, Q):
-        """Per interval of Q, the largest |c_{k+1} − c_k| / 2 + δ of any sphere: (N − 1,)."""
-        R, p = self._body_poses(Q)
-        sc = self._place(R, p, self._body_of, self._centre_B)
-        return np.max(_slack(sc), axis=1) if sc.shape[1] > 1 else np.zeros(0)

@@ -126,16 +126,3 @@ def add_obstacles(plant, obstacles):
         plant.RegisterVisualGeometry(
             plant.world_body(), o.X_WO, o.shape, name, np.array(OBSTACLE_RGBA)
         )
-
-
-def describe(o):
-    """One line on an obstacle, for reports."""
-    s = o.shape
-    if o.kind == "box":
-        size = f"{s.width():g} × {s.depth():g} × {s.height():g} m"
-    elif o.kind == "cylinder":
-        size = f"r {s.radius():g} m, length {s.length():g} m"
-    else:
-        size = f"r {s.radius():g} m"
-    p = o.X_WO.translation()
-    return f"{o.name}: {o.kind} {size} at ({p[0]:g}, {p[1]:g}, {p[2]:g}) m"

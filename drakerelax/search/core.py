@@ -109,16 +109,13 @@ class Run:
             self.on_evaluation()
         if not self.admissible(candidate):
             return False
-        if self._frees_clearance(candidate):
+        if frees_clearance(candidate, self.best):
             self.best = candidate  # less collision: better, whatever the cost
             return True
         if candidate.cost < self.best.cost * (1.0 - RELATIVE_GAIN):
             self.best = candidate
             return True
         return False
-
-    def _frees_clearance(self, candidate):
-        return frees_clearance(candidate, self.best)
 
     def end_iteration(self):
         """Record the best cost of this iteration; progress and callback."""
