@@ -29,7 +29,7 @@ import numpy as np
 import drakerelax as dr
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from small_case import small_carm_yaml  # noqa: E402
+from small_case import small_carm_yaml, third_difference_jerk  # noqa: E402
 
 
 def weld_seam(points=12):
@@ -84,14 +84,6 @@ RUNS = {
     "small_arc": [("rubber_band", "rubber_band", {"iterations": 10}), ("minimax", "minimax", {})],
 }
 GLOBAL_RUN = ("global (3 restarts)", "global", {})
-
-
-def third_difference_jerk(trajectory, rate, margin_s=0.1):
-    t = np.arange(0.0, trajectory.duration + 1e-12, 1.0 / rate)
-    jerk = np.diff(trajectory.positions(t), 3, axis=0) * rate**3
-    mid = t[:-3] + 1.5 / rate
-    keep = (mid > margin_s) & (mid < trajectory.duration - margin_s)
-    return float(np.abs(jerk[keep]).max())
 
 
 def moved(result, scenario):

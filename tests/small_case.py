@@ -64,3 +64,30 @@ def fixed_positions(text):
     from pydrake.common.yaml import yaml_load
 
     return [entry["fixed_pose"]["position"] for entry in yaml_load(data=text)["path"]]
+
+
+def third_difference_jerk(trajectory, rate, margin_s=0.1):
+    """Max |q⃛| from third differences of positions sampled from ``trajectory`` at
+    ``rate``, the difference at samples k..k+3 standing for the jerk at their midpoint;
+    midpoints within ``margin_s`` of the ends left out (0: none)."""
+    import numpy as np
+
+    t = np.arange(0.0, trajectory.duration + 1e-12, 1.0 / rate)
+    jerk = np.diff(trajectory.positions(t), 3, axis=0) * rate**3
+    mid = t[:-3] + 1.5 / rate
+    keep = (mid > margin_s) & (mid < trajectory.duration - margin_s)
+    return float(np.abs(jerk[keep]).max())
+
+
+def run_cli(*args, cwd=None):
+    """``python -m drakerelax ARGS`` as a subprocess; its CompletedProcess."""
+    import subprocess
+    import sys
+
+    return subprocess.run(
+        [sys.executable, "-m", "drakerelax", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=600,
+    )

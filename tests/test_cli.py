@@ -11,20 +11,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from small_case import run_cli as run
 from small_case import small_carm_yaml
 
 import drakerelax as dr
 from drakerelax.robot import models_dir
-
-
-def run(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "drakerelax", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        timeout=600,
-    )
 
 
 def write(tmp_path, text, name="scenario.yaml"):

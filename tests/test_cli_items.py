@@ -4,11 +4,10 @@ progress without a TTY, CSV times as k / rate, the s_curve report, small volumes
 
 import json
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from small_case import run_cli as run
 from small_case import small_carm_yaml, strict_ur5e_yaml
 from test_approach import with_home
 
@@ -17,16 +16,6 @@ from drakerelax.evaluator import Evaluator
 from drakerelax.scenario.seed import seed_branches
 
 SEED_LINE = "  q_seed: [-0.454, -0.198, 0.327, -1.314, -0.471, 1.983]\n"
-
-
-def run(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "drakerelax", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        timeout=600,
-    )
 
 
 def one_line_error(completed):

@@ -7,7 +7,7 @@ import concurrent.futures
 
 import numpy as np
 import pytest
-from small_case import small_carm_yaml
+from small_case import small_carm_yaml, third_difference_jerk
 
 import drakerelax as dr
 from drakerelax.scenario import MinimaxSettings
@@ -57,15 +57,6 @@ def evaluator_of(scenario, volumes=None):
     )
 
 
-def jerk_by_differences(trajectory, rate, margin_s=0.1):
-    """Max |q⃛| from third differences of positions on the grid, away from the ends."""
-    t = np.arange(0.0, trajectory.duration + 1e-12, 1.0 / rate)
-    jerk = np.diff(trajectory.positions(t), 3, axis=0) * rate**3
-    mid = t[:-3] + 1.5 / rate
-    keep = (mid > margin_s) & (mid < trajectory.duration - margin_s)
-    return float(np.abs(jerk[keep]).max())
-
-
 @pytest.fixture(scope="module")
 def small_minimax(small):
     evaluator = evaluator_of(small)
@@ -106,7 +97,7 @@ def test_two_parameter_optimum_matches_a_dense_grid(small):
 def test_max_jerk_agrees_with_third_differences(small, small_minimax):
     _, start, best, _ = small_minimax
     assert best.cost < 0.9 * start.cost
-    assert jerk_by_differences(best.trajectory, small.sample_rate_hz) == pytest.approx(
+    assert third_difference_jerk(best.trajectory, small.sample_rate_hz) == pytest.approx(
         best.cost, rel=0.03
     )
 

@@ -4,6 +4,8 @@ figures the README prints (its demo table, read from the README itself)."""
 import re
 from pathlib import Path
 
+from small_case import third_difference_jerk
+
 import drakerelax as dr
 
 README = Path(__file__).parents[1] / "README.md"
@@ -28,9 +30,5 @@ def test_rubber_band_case_a_reproduces_the_readme_table():
     assert f"{result.initial_cost:.4g}" == f"{initial:.4g}"
     assert f"{result.cost:.4g}" == f"{final:.4g}"
     # and the trajectory's max jerk is the cost, by third differences of its positions
-    rate = scenario.sample_rate_hz
-    t = [k / rate for k in range(int(result.duration_s * rate) + 1)]
-    import numpy as np
-
-    jerk = np.diff(result.trajectory.positions(np.array(t)), 3, axis=0) * rate**3
-    assert abs(np.abs(jerk).max() / result.cost - 1) < 0.01
+    jerk = third_difference_jerk(result.trajectory, scenario.sample_rate_hz, 0.0)
+    assert abs(jerk / result.cost - 1) < 0.01

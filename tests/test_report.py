@@ -14,7 +14,7 @@ from html.parser import HTMLParser
 
 import numpy as np
 import pytest
-from small_case import small_carm_yaml, strict_ur5e_yaml
+from small_case import small_carm_yaml, strict_ur5e_yaml, third_difference_jerk
 
 import drakerelax as dr
 from drakerelax.errors import DrakeRelaxError
@@ -109,13 +109,6 @@ def _summary_cell(text, key):
     return match.group(1)
 
 
-def _third_difference_jerk(trajectory, rate_hz=250.0):
-    """Max |q⃛| by third differences of positions sampled from the trajectory."""
-    t = np.arange(int(trajectory.duration * rate_hz) + 1) / rate_hz
-    q = trajectory.positions(t)
-    return float(np.max(np.abs(np.diff(q, 3, axis=0)))) * rate_hz**3
-
-
 def test_report_shows_the_result(small, small_result, generated):
     text = generated["text"]
     # The costs shown are the trajectories' own max jerk, re-derived here by third
@@ -123,9 +116,11 @@ def test_report_shows_the_result(small, small_result, generated):
     before = float(_summary_cell(text, "cost before").split()[0])
     after = float(_summary_cell(text, "cost after").split()[0])
     assert before == pytest.approx(
-        _third_difference_jerk(small_result.initial_trajectory), rel=0.02
+        third_difference_jerk(small_result.initial_trajectory, 250.0, 0.0), rel=0.02
     )
-    assert after == pytest.approx(_third_difference_jerk(small_result.trajectory), rel=0.02)
+    assert after == pytest.approx(
+        third_difference_jerk(small_result.trajectory, 250.0, 0.0), rel=0.02
+    )
     assert float(_summary_cell(text, "reduction").split("×")[0]) == pytest.approx(
         before / after, abs=0.006
     )
