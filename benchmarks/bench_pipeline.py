@@ -1,22 +1,41 @@
-"""Benchmark of the evaluation pipeline on case A: one evaluation with one via-point
-changed, a Jacobian's 63 columns (one per via-volume coordinate, +1e-3) evaluated one by
-one, in one ``Evaluator.evaluate_many`` call, and on a 2-thread / 2-process executor,
-and the cost of a rubber-band sweep for 11, 21, 41, 81 cones. Medians, all in one run.
+"""Issue 11's speed targets on case A, each also as a ratio to a Drake IK solve measured
+in the same run (the issue's reference: ``InverseKinematics`` + SNOPT, the program
+rebuilt for the solve, re-checked by forward kinematics; 0.97 ms when the targets were
+set), so that a loaded machine does not decide:
+
+* one evaluation with one via-point changed: ≤ 0.8 ms (≤ 0.82 reference solves);
+* a Jacobian of all 63 columns (one per via-volume coordinate, +1e-3): ≤ 25 ms (≤ 26);
+* the whole ``drakerelax optimize carm_case_a`` process, rubber band: ≤ 2 s (≤ 2,062);
+* case A with ``minimax`` to ≤ 0.35 rad/s³: ≤ 5 s (≤ 5,155);
+* the cost of a rubber-band sweep for 11, 21, 41, 81 cones (O(n)).
+
+Also the stages of one evaluation, the Jacobian in chunks of 1, 4, 16, 64 candidates, and
+on a 2-thread and a 2-process executor. Medians, all in one run.
 
 Run::
 
-    .venv/bin/python benchmarks/bench_pipeline.py [--repeats 9]
+    .venv/bin/python benchmarks/bench_pipeline.py [--repeats 9] [--no-sweeps]
 """
 
 import argparse
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from pathlib import Path
 
 import drakerelax as dr
+import drakerelax.ik as ik_module
+from drakerelax.trajectory.builder import build_paths
 
 _WORKER = {}
+#: The issue's figures: its reference solve and targets (ms).
+REFERENCE_MS, TARGETS_MS = (
+    0.97,
+    {"one": 0.8, "jacobian": 25.0, "process": 2000.0, "minimax": 5000.0},
+)
 
 
 def median_ms(fn, repeats):
@@ -36,6 +55,31 @@ def columns(base, h=1e-3):
             u[i][j] += h
             out.append(u)
     return out
+
+
+def reference_solve_ms(scenario, base, repeats=3):
+    """Median ms of the issue's reference: Drake IK with SNOPT, program per solve, the
+    solution re-checked by FK against the volume, on the 21 nominal targets."""
+    robot = dr.Robot("package://drakerelax/robots/carm_robot.urdf", "xray_source", ik="drake")
+    times = []
+    for _ in range(repeats):
+        for i, volume in enumerate(scenario.volumes):
+            u = volume.nominal_parameters
+            t0 = time.perf_counter()
+            q = ik_module._snopt_solve(robot, volume, volume.pose(u), base.q[i], i)
+            assert not ik_module._why_not(robot, volume, q)
+            times.append((time.perf_counter() - t0) * 1e3)
+    return statistics.median(times)
+
+
+def report(name, ms, reference_ms, target_key=None):
+    line = f"{name}: {ms:.3f} ms = {ms / reference_ms:.2f} reference solves"
+    if target_key:
+        target = TARGETS_MS[target_key]
+        ratio = target / REFERENCE_MS
+        verdict = "met" if ms / reference_ms <= ratio else "missed"
+        line += f" (target {target:g} ms = {ratio:.2f}: {verdict})"
+    print(line)
 
 
 def _init_worker():
@@ -65,6 +109,46 @@ def sweep_cost(count, repeats):
     return statistics.median(times), result.evaluations
 
 
+def process_ms(repeats):
+    """Median wall time of the whole ``drakerelax optimize`` process (rubber band)."""
+    cli = Path(sys.executable).with_name("drakerelax")
+    times = []
+    with tempfile.TemporaryDirectory() as out:
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            subprocess.run(
+                [cli, "optimize", "carm_case_a", "--method", "rubber_band", "--quiet"]
+                + ["--out", out],
+                check=True,
+                capture_output=True,
+            )
+            times.append((time.perf_counter() - t0) * 1e3)
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import drakerelax"], check=True)
+        imports = (time.perf_counter() - t0) * 1e3
+    return statistics.median(times), imports
+
+
+def stages(ev, base, sc, repeats=300):
+    """Median ms of each stage of an evaluation with via-point 5's tilt changed."""
+    u = [x.copy() for x in base.u]
+    u[5][1] += 0.01
+    q = ev.solve_ik(u, base)
+    law = sc.motion_law
+    _, values = ev._law_grid(law)
+    paths = build_paths(sc.robot, q[None], law.duration, sc.sample_rate_hz)
+    calls = {
+        "IK (solve_via_point, one via-point)": lambda k: dr.solve_via_point(
+            sc.robot, sc.volumes[5], u[5], base.q[5], 5
+        ),
+        "build_paths (dense spline, FK, arc length, re-spline)": lambda k: build_paths(
+            sc.robot, q[None], law.duration, sc.sample_rate_hz
+        ),
+        "sampling (chain rule, extrema)": lambda k: paths.sample(values),
+    }
+    return {name: median_ms(fn, repeats) for name, fn in calls.items()}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=9)
@@ -73,6 +157,8 @@ def main(argv=None):
     sc = dr.load_scenario(dr.bundled_scenario("carm_case_a"))
     ev = dr.Evaluator.of(sc)
     base = ev.initial()
+    ref = reference_solve_ms(sc, base)
+    print(f"reference, Drake IK + SNOPT (program per solve) + FK check: {ref:.3f} ms")
 
     def one(k):
         u = [x.copy() for x in base.u]
@@ -80,16 +166,21 @@ def main(argv=None):
         ev.evaluate(u, base=base)
 
     median_ms(one, 42)
-    print(f"one evaluation, one via-point changed: {median_ms(one, 300):.3f} ms (median of 300)")
+    one_ms = median_ms(one, 300)
+    report("one evaluation, one via-point changed (median of 300)", one_ms, ref, "one")
+    for name, ms in stages(ev, base, sc).items():
+        print(f"  {name}: {ms:.3f} ms")
     us = columns(base)
     r = args.repeats
     seq = median_ms(lambda k: [ev.evaluate(u, base=base) for u in us], r)
     print(f"{len(us)} Jacobian columns, one by one: {seq:.1f} ms")
+    best = None
     for chunk in (1, 4, 16, 64):
         ev.chunk = chunk
         t = median_ms(lambda k: ev.evaluate_many(us, base, return_exceptions=True), r)
         print(f"  evaluate_many, chunk {chunk}: {t:.1f} ms ({t / seq:.2f}x one by one)")
-    ev.chunk = 16
+        best = t if chunk == 16 else best
+    report(f"{len(us)} Jacobian columns, evaluate_many (chunk 16)", best, ref, "jacobian")
     halves = [us[: len(us) // 2], us[len(us) // 2 :]]
     with ThreadPoolExecutor(2) as pool:
         t = median_ms(
@@ -103,6 +194,21 @@ def main(argv=None):
         list(pool.map(_costs_in_worker, halves))  # start-up
         t = median_ms(lambda k: list(pool.map(_costs_in_worker, halves)), r)
     print(f"  2 processes, costs and jerk back only: {t:.1f} ms ({t / seq:.2f}x)")
+
+    ms, imports = process_ms(3)
+    report(
+        "drakerelax optimize carm_case_a --method rubber_band (process, median of 3)",
+        ms,
+        ref,
+        "process",
+    )
+    print(f"  of which python -c 'import drakerelax' alone: {imports:.0f} ms")
+    t0 = time.perf_counter()
+    result = dr.optimize(dr.load_scenario(dr.bundled_scenario("carm_case_a")), "minimax")
+    ms = (time.perf_counter() - t0) * 1e3
+    print(f"minimax on case A: {result.cost:.4f} rad/s^3 in {result.evaluations} evaluations")
+    report("  its wall time (in-process, scenario loaded)", ms, ref, "minimax")
+
     if not args.no_sweeps:
         print("one rubber-band sweep (1 iteration, incl. initial path):")
         for count in (11, 21, 41, 81):

@@ -16,7 +16,13 @@ from drakerelax.check.limits import Feasibility, check_limits, within_limits_man
 from drakerelax.costs import BATCHED
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.ik import solve_via_point
-from drakerelax.trajectory.builder import Samples, build_paths, build_trajectory, sample_times
+from drakerelax.trajectory.builder import (
+    Samples,
+    build_paths,
+    build_trajectory,
+    law_values,
+    sample_times,
+)
 
 
 @dataclass
@@ -104,18 +110,18 @@ class Evaluator:
 
     def solve_ik(self, u, base=None):
         """IK at every via-point; only those whose u differs from ``base`` are solved."""
-        q = []
-        for index, (volume, u_i) in enumerate(zip(self.volumes, u)):
-            if base is not None and np.array_equal(u_i, base.u[index]):
-                q.append(base.q[index])
-                continue
-            if base is not None:
-                warm_start = base.q[index]
-            else:
+        if base is None:
+            q = []
+            for index, (volume, u_i) in enumerate(zip(self.volumes, u)):
                 warm_start = q[-1] if q else self.q_seed
-            q.append(solve_via_point(self.robot, volume, u_i, warm_start, index))
+                q.append(solve_via_point(self.robot, volume, u_i, warm_start, index))
+                self.ik_solves += 1
+            return np.array(q)
+        q = np.array(base.q)
+        for index in _changed(u, base.u):
+            q[index] = solve_via_point(self.robot, self.volumes[index], u[index], q[index], index)
             self.ik_solves += 1
-        return np.array(q)
+        return q
 
     def evaluate(self, u, base=None):
         """Evaluate the path with parameters ``u`` (one array per volume).
@@ -167,11 +173,11 @@ class Evaluator:
             except DrakeRelaxError as error:
                 results[k] = error
         qs = np.array(qs)
-        # In chunks: one candidate's arrays are ~0.1 MB each, and a whole batch's spill
-        # out of the caches (63 at once measured 1.7x slower than one by one).
+        # In chunks: one candidate's arrays are ~1 MB, and a whole batch's spill out of
+        # the caches (benchmarks/bench_pipeline.py measures the chunk sizes).
         for first in range(0, len(solved), self.chunk):
             chunk = slice(first, first + self.chunk)
-            self._score_many(us, solved[chunk], qs[chunk], results)
+            self.evaluations += self._score_many(us, solved[chunk], qs[chunk], results)
         if not return_exceptions:
             for result in results:
                 if isinstance(result, DrakeRelaxError):
@@ -179,26 +185,23 @@ class Evaluator:
         return results
 
     def _law_grid(self, law):
-        """t and s, ṡ, ṡ², ṡ³, s̈, s⃛ on the cost grid, each (N,) or (N, 1); cached per law."""
+        """t and the law's values on the cost grid (builder.law_values); cached per law."""
         if self._law_cache is None or self._law_cache[0] is not law:
             t = sample_times(law.duration, self.sample_rate_hz)
-            s, sd, sdd, sddd = law.evaluate(t)
-            sd_ = sd[:, None]
-            self._law_cache = (law, (t, s, sd_, sd_**2, sd_**3, sdd[:, None], sddd[:, None]))
-        return self._law_cache[1]
+            self._law_cache = (law, t, law_values(law, t))
+        return self._law_cache[1:]
 
     def _score_many(self, us, solved, qs, results):
-        """Build, sample, cost and check the solved candidates; fill ``results``."""
+        """Build, sample, cost and check the solved candidates; fill ``results`` and
+        return how many were evaluated."""
         law, robot, names = self.motion_law, self.robot, self.robot.joint_names
         paths = build_paths(robot, qs, law.duration, self.sample_rate_hz, self.resolution)
-        t, s, sd, sd2, sd3, sdd, sddd = self._law_grid(law)
-        Q0, Q1, Q2, Q3 = paths.derivatives(s)
-        # JointTrajectory.evaluate's chain rule, term for term.
-        q, qd, qdd = Q0, Q1 * sd, Q2 * sd2 + Q1 * sdd
-        qddd = Q3 * sd3 + 3.0 * Q2 * sd * sdd + Q1 * sddd
+        t, values = self._law_grid(law)
+        (q, qd, qdd, qddd), extrema = paths.sample(values)
         batched = BATCHED.get(self.cost)
         costs = batched(q, qd, qdd, qddd) if batched is not None else None
-        within = within_limits_many(q, qd, qdd, robot)
+        within = within_limits_many(extrema, robot)
+        evaluated = 0
         for j, k in enumerate(solved):
             if paths.errors[j] is not None:
                 results[k] = paths.errors[j]
@@ -210,7 +213,8 @@ class Evaluator:
             results[k] = self._with_clearance(
                 Evaluation(us[k], qs[j], trajectory, samples, cost, feasibility)
             )
-            self.evaluations += 1
+            evaluated += 1
+        return evaluated
 
     def evaluate_motion_law(self, motion_law, base):
         """The base path under another motion law of the same duration (no IK)."""
@@ -238,3 +242,24 @@ class Evaluator:
     def initial(self):
         """The nominal path: every volume at u = 0, IK chained from ``q_seed``."""
         return self.evaluate(self.nominal_parameters())
+
+
+def _changed(u, u_base):
+    """Indices of the volumes whose parameters differ between ``u`` and ``u_base``.
+
+    One comparison of the concatenated parameters instead of one ``array_equal`` per
+    volume (21 of those cost 0.08 ms, a tenth of a case-A evaluation). A nan differs
+    from everything, itself included, as in ``array_equal``."""
+    sizes = [b.size for b in u_base]
+    try:
+        differs = np.concatenate(u) != np.concatenate(u_base)
+    except ValueError:  # not all 1-D
+        differs = None
+    if differs is None or [a.size for a in u] != sizes:
+        return [i for i, (a, b) in enumerate(zip(u, u_base)) if not np.array_equal(a, b)]
+    if not differs.any():
+        return []
+    starts = np.cumsum([0] + sizes[:-1])
+    nonempty = np.flatnonzero(sizes)
+    changed = np.logical_or.reduceat(differs, starts[nonempty])
+    return nonempty[changed].tolist()

@@ -11,7 +11,7 @@ from scipy.interpolate import CubicSpline
 
 import drakerelax as dr
 from drakerelax.evaluator import Evaluator
-from drakerelax.trajectory.builder import PathBatch, _not_a_knot
+from drakerelax.trajectory.builder import PathBatch, Samples, _not_a_knot, build_paths
 
 
 def reference_build(robot, via_q, motion_law, sample_rate_hz):
@@ -29,13 +29,30 @@ def reference_build(robot, via_q, motion_law, sample_rate_hz):
     return CubicSpline(sigma, q_dense, axis=0), sigma[::per_segment], arc[-1]
 
 
-def test_respline_is_scipy_cubic_spline_bit_for_bit():
+def test_respline_is_scipy_cubic_spline():
     rng = np.random.default_rng(0)
     x = np.sort(rng.uniform(0, 1, (3, 400)), axis=1)
     y = rng.normal(size=(3, 400, 6))
-    c = _not_a_knot(x, y)
+    # Spline 2 starts with two short intervals before a long one: the elimination
+    # swaps rows there (dgtsv's partial pivoting), which the kernel must do alike.
+    x[2, :4] = [0.0, 1e-3, 2e-3, 0.5]
+    x[2, 4:] = np.linspace(0.6, 1.0, 396)
+    c, ok = _not_a_knot(x, y)
+    assert ok.all()
     for k in range(3):
-        np.testing.assert_array_equal(c[k], CubicSpline(x[k], y[k], axis=0).c)
+        expected = CubicSpline(x[k], y[k], axis=0).c
+        # Reciprocals for divisions: round-off, measured ≤ 2e-13 of each row's scale on
+        # these ill-spaced knots.
+        for row in range(4):
+            scale = np.max(np.abs(expected[row]))
+            np.testing.assert_allclose(c[k, row], expected[row], rtol=0, atol=1e-12 * scale)
+
+
+def test_singular_respline_is_reported_per_path():
+    x = np.tile(np.linspace(0.0, 1.0, 8), (2, 1))
+    x[1, 3] = x[1, 2]  # a repeated knot: a zero interval
+    _, ok = _not_a_knot(x, np.ones((2, 8, 1)))
+    assert ok.tolist() == [True, False]
 
 
 def test_fast_builder_against_the_scipy_reference(case_a, via_q):
@@ -103,15 +120,72 @@ def test_evaluate_many_is_evaluate_candidate_by_candidate(case_a):
             np.testing.assert_array_equal(a, b)
 
 
-def test_batched_piece_search_steps_back_where_the_shift_rounds():
-    """Path 1's knot sits one ulp above a query: shifted by 2, both round to one value."""
+def test_sampling_finds_the_pieces_searchsorted_finds():
+    """The kernel walks from piece to piece; on queries that fall on knots, between
+    them, outside [0, 1] and out of order it must pick searchsorted's piece."""
     m = 6
     x = np.tile(np.linspace(0.0, 1.0, m), (2, 1))
-    query = 0.4
-    x[1, 2] = np.nextafter(query, 1.0)
-    assert x[1, 2] + 2.0 == query + 2.0
+    x[1, 2] = np.nextafter(0.4, 1.0)
     c = np.zeros((2, 4, m - 1, 1))
     c[:, 3, :, 0] = np.arange(m - 1)  # Q̃ = the piece's index
-    paths = PathBatch(x, c, None, None, None, [None, None])
-    Q0 = paths.derivatives(np.array([query]))[0]
-    assert Q0[1, 0, 0] == 1.0  # piece 1: x[1] = 0.2 <= 0.4 < x[2]
+    query = np.array([-0.5, 0.0, 0.2, 0.4, 0.4, 0.95, 1.0, 1.7, 0.3, 0.0, 0.6])
+    ones = np.ones_like(query)
+    (q, _, _, _), _ = PathBatch(x, c, None, None, None, [None, None]).sample((query, *[ones] * 5))
+    for k in range(2):
+        sigma = np.clip(query, 0.0, 1.0)
+        expected = np.clip(np.searchsorted(x[k], sigma, side="right") - 1, 0, m - 2)
+        np.testing.assert_array_equal(q[k, :, 0], expected)
+
+
+def test_compiled_sincos_is_within_one_ulp_of_libm():
+    from drakerelax.robot.chain_kernel import sincos
+
+    rng = np.random.default_rng(3)
+    x = np.concatenate(
+        [
+            rng.uniform(-4 * math.pi, 4 * math.pi, 100_000),
+            np.arange(-16, 17) * (math.pi / 4),  # quadrant boundaries and their halves
+            [0.0, -0.0, 1e-300, 5e-9, -7.5e-5, 123456.7, -3.0e7],  # tiny, and beyond 1e5
+        ]
+    )
+    s, c = sincos(x)
+    for mine, libm in ((s, np.sin(x)), (c, np.cos(x))):
+        ulp = np.spacing(np.maximum(np.abs(libm), np.finfo(float).tiny))
+        assert np.max(np.abs(mine - libm) / ulp) <= 1.0
+
+
+def test_limit_test_on_extrema_is_the_sample_by_sample_check(case_a):
+    """within_limits_many (from the kernel's per-joint extrema) against check_limits (the
+    per-sample report) on paths that keep and break each kind of limit."""
+    from drakerelax.check.limits import check_limits, within_limits_many
+
+    evaluator = Evaluator.of(case_a)
+    base = evaluator.initial()
+    robot = case_a.robot
+    paths = build_paths(robot, base.q[None], case_a.motion_law.duration, case_a.sample_rate_hz)
+    t, values = evaluator._law_grid(case_a.motion_law)
+    (q, qd, qdd, qddd), extrema = paths.sample(values)
+    samples = Samples(t, q[0], qd[0], qdd[0], qddd[0], robot.joint_names)
+    peak_speed = np.max(np.abs(qd[0]), axis=0)
+    saved = robot.velocity_limits
+    try:
+        for scale in (1.5, 1.0 + 1e-12, 0.999):  # inside, touching (within slack), beyond
+            robot.velocity_limits = peak_speed * scale
+            assert within_limits_many(extrema, robot)[0] == check_limits(samples, robot).ok
+            assert check_limits(samples, robot).ok == (scale > 1.0)
+    finally:
+        robot.velocity_limits = saved
+
+
+def test_changed_volumes_are_the_unequal_ones():
+    from drakerelax.evaluator import _changed
+
+    rng = np.random.default_rng(4)
+    base = [rng.normal(size=size) for size in (3, 3, 6, 0, 4, 3)]
+    for _ in range(50):
+        u = [b.copy() for b in base]
+        for i in rng.choice(len(u), size=rng.integers(0, 4), replace=False):
+            if u[i].size:
+                u[i][rng.integers(u[i].size)] = rng.choice([rng.normal(), np.nan])
+        expected = [i for i, (a, b) in enumerate(zip(u, base)) if not np.array_equal(a, b)]
+        assert _changed(u, base) == expected

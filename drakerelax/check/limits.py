@@ -4,6 +4,7 @@ Every violation is reported once per maximal run of consecutive grid samples bey
 same limit, at the run's worst sample, as ``{kind, joint, time, value, limit}``.
 """
 
+import weakref
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -98,30 +99,44 @@ def _all_within(samples, robot):
     )
 
 
-def within_limits_many(q, qd, qdd, robot):
-    """The quick test of :func:`check_limits` on K stacked candidates at once.
+def within_limits_many(extrema, robot):
+    """The quick test of :func:`check_limits` on K candidates at once, from extremes.
 
     Parameters
     ----------
-    q, qd, qdd : ndarray, shape (K, N, nq)
+    extrema : ndarray, shape (K, ≥ 3, 2, nq)
+        The smallest ([:, o, 0]) and largest ([:, o, 1]) sample per joint of q (o = 0),
+        q̇ (1) and q̈ (2), as the builder's sampling returns them.
     robot : Robot
 
     Returns
     -------
     ndarray of bool, shape (K,)
-        True where candidate k keeps every limit (then its report is empty).
+        True where candidate k keeps every limit (then its report is empty); a nan
+        sample fails, as it does in :func:`check_limits`.
     """
-
-    def within(values, lower, upper):
-        return np.all(values <= upper + _slack(upper), axis=(1, 2)) & np.all(
-            values >= lower - _slack(lower), axis=(1, 2)
-        )
-
-    return (
-        within(q, robot.position_lower, robot.position_upper)
-        & within(qd, -robot.velocity_limits, robot.velocity_limits)
-        & within(qdd, -robot.acceleration_limits, robot.acceleration_limits)
+    low, high = _quick_bounds(robot)
+    return np.all(extrema[:, :3, 1] <= high, axis=(1, 2)) & np.all(
+        extrema[:, :3, 0] >= low, axis=(1, 2)
     )
+
+
+def _quick_bounds(robot):
+    """The bounds of :func:`_all_within`, slack included, as two (3, nq) arrays (q, q̇,
+    q̈ rows); cached per robot while its limit arrays stay the same objects."""
+    limits = (robot.position_lower, robot.position_upper, robot.velocity_limits)
+    limits += (robot.acceleration_limits,)
+    cached = _BOUNDS.get(robot)
+    if cached is None or any(a is not b for a, b in zip(cached[0], limits)):
+        lower = [robot.position_lower, -robot.velocity_limits, -robot.acceleration_limits]
+        upper = [robot.position_upper, robot.velocity_limits, robot.acceleration_limits]
+        low = np.array([b - _slack(b) for b in lower])
+        high = np.array([b + _slack(b) for b in upper])
+        cached = _BOUNDS[robot] = (limits, (low, high))
+    return cached[1]
+
+
+_BOUNDS = weakref.WeakKeyDictionary()
 
 
 def check_limits(samples, robot):

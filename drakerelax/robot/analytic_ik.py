@@ -262,7 +262,12 @@ class OrthoParallelIK:
         def fit(j, theta):
             """Joint j's model value nearest ref within the limits, or None."""
             v = (theta - offset[j]) * sign[j]
-            v = ref[j] + (v - ref[j] + math.pi) % _TWO_PI - math.pi
+            # Whole turns towards ref, added only when there are any: the solution's bits
+            # then do not depend on the warm start (a re-evaluation elsewhere, chained
+            # from another warm start, gives the same path to the last bit).
+            turns = round((ref[j] - v) / _TWO_PI)
+            if turns:
+                v += turns * _TWO_PI
             if v > upper[j] + 1e-12:
                 v -= _TWO_PI  # the next turn may still be inside
             elif v < lower[j] - 1e-12:

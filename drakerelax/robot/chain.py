@@ -126,77 +126,43 @@ def _axis_angle_matrices(axis, angles):
 
 
 def position_steps(chain):
-    """``chain`` turned into the steps that carry the tool point to the world, last joint
-    first, for :func:`chain_positions`: ``(motion, R, p)`` each, where motion is None,
-    ``("R", k, sign, index)`` (a coordinate axis), ``("A", axis, index)`` (any other
-    revolute axis) or ``("P", axis, index)``, and R (None: identity) and p (None: zero)
-    the fixed transform applied after it."""
-    steps = []
-    for kind, R, p, axis, index in reversed(chain):
-        motion = None
-        if kind == "R":
-            k = int(np.argmax(np.abs(axis)))
-            if abs(abs(axis[k]) - 1.0) < 1e-15:
-                motion = ("R", k, float(np.sign(axis[k])), index)
-            else:
-                motion = ("A", axis / np.linalg.norm(axis), index)
-        elif kind == "P":
-            motion = ("P", axis, index)
-        R = None if np.array_equal(R, np.eye(3)) else R
-        p = None if not np.any(p) else p
-        steps.append((motion, R, p))
-    return steps
+    """``chain`` encoded for :func:`chain_positions`: the steps that carry the tool point
+    to the world, last joint first, as the arrays of :func:`chain_kernel.positions`
+    (motion, coordinate, joint, axis, R, p); R is the identity and p zero where a step
+    has no fixed transform."""
+    from drakerelax.robot import chain_kernel as kernel  # numba: imported when first needed
+
+    count = len(chain)
+    motion = np.full(count, kernel.FIXED, np.int64)
+    coordinate = np.zeros(count, np.int64)
+    joint = np.zeros(count, np.int64)
+    axes = np.zeros((count, 3))
+    for s, (kind, _, _, axis, index) in enumerate(reversed(chain)):
+        if kind == "F":
+            continue
+        joint[s], axes[s] = index, axis
+        k = int(np.argmax(np.abs(axis)))
+        if kind == "P":
+            motion[s] = kernel.ALONG_AXIS
+        elif abs(abs(axis[k]) - 1.0) < 1e-15:
+            motion[s], coordinate[s] = kernel.ABOUT_COORDINATE_AXIS, k
+        else:
+            motion[s], axes[s] = kernel.ABOUT_AXIS, axis / np.linalg.norm(axis)
+    R = np.ascontiguousarray([step[1] for step in reversed(chain)], float)
+    p = np.ascontiguousarray([step[2] for step in reversed(chain)], float)
+    return motion, coordinate, joint, axes, R, p
 
 
 def chain_positions(steps, Q):
     """Positions p (N, 3) of the chain's end for configurations Q (N, nq).
 
     Only the point is carried, from the tool back to the world (p ← R_fixed (M(q) p) +
-    p_fixed, last joint first), so each joint costs a few vector operations on (N,)
-    arrays and no rotation matrix is ever formed.
+    p_fixed, last joint first), so no rotation matrix is ever formed; ``steps`` is
+    :func:`position_steps`' encoding.
     """
-    QT = np.ascontiguousarray(np.asarray(Q, float).T)
-    n = QT.shape[1]
-    v = [0.0, 0.0, 0.0]  # scalars until a joint makes them depend on q
-    for motion, R, p in steps:
-        if motion is not None and motion[0] == "R":
-            _, k, sign, index = motion
-            angle = QT[index] if sign > 0 else -QT[index]
-            c, s = np.cos(angle), np.sin(angle)
-            i, j = (k + 1) % 3, (k + 2) % 3
-            v[i], v[j] = c * v[i] - s * v[j], s * v[i] + c * v[j]
-        elif motion is not None and motion[0] == "A":
-            _, a, index = motion
-            c, s = np.cos(QT[index]), np.sin(QT[index])
-            dot = a[0] * v[0] + a[1] * v[1] + a[2] * v[2]
-            cross = (
-                a[1] * v[2] - a[2] * v[1],
-                a[2] * v[0] - a[0] * v[2],
-                a[0] * v[1] - a[1] * v[0],
-            )
-            v = [v[r] * c + cross[r] * s + a[r] * dot * (1.0 - c) for r in range(3)]
-        elif motion is not None:
-            _, a, index = motion
-            v = [v[r] + a[r] * QT[index] if a[r] else v[r] for r in range(3)]
-        if R is not None:
-            v = [_row(R[r], v) for r in range(3)]
-        if p is not None:
-            v = [v[r] + p[r] if p[r] else v[r] for r in range(3)]
-    out = np.empty((n, 3))
-    for r in range(3):
-        out[:, r] = v[r]
+    from drakerelax.robot import chain_kernel as kernel
+
+    Q = np.ascontiguousarray(Q, float)
+    out = np.empty((Q.shape[0], 3))
+    kernel.positions(*steps, Q, out)
     return out
-
-
-def _row(coefficients, v):
-    """coefficients · v, skipping zero coefficients (fixed rotations are often a
-    permutation of the axes)."""
-    total = 0.0
-    for a, x in zip(coefficients, v):
-        if a == 1.0:
-            total = total + x
-        elif a == -1.0:
-            total = total - x
-        elif a != 0.0:
-            total = total + a * x
-    return total

@@ -11,7 +11,22 @@ callback, or Ctrl-C -- ``run.best`` and ``run.history`` hold the best path found
 
 import time
 
+from threadpoolctl import threadpool_limits
+
 from drakerelax.errors import StopReason
+
+
+def one_blas_thread(function):
+    """``function``, run with OpenBLAS limited to one thread (a decorator).
+
+    For every search's entry point, in this process and in the workers of ``global``,
+    ``place`` and ``batch``: the pipeline's matrix products are small (a (2,501 × 21) by
+    (21 × 6) per path, a Jacobian by a step), so OpenBLAS's worker threads cost more
+    than they share (on 2 cores their spinning between products took 20 % off case A's
+    minimax), and a threaded product may sum in another order, which would make a
+    worker's result differ from the sequential run's in the last bits."""
+    return threadpool_limits.wrap(limits=1, user_api="blas")(function)
+
 
 #: A move must lower the cost by more than this fraction to count (round-off guard).
 RELATIVE_GAIN = 1e-12

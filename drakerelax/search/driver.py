@@ -18,7 +18,7 @@ from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.evaluator import Evaluator
 from drakerelax.results import Result, via_points_of
 from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
-from drakerelax.search.core import Run
+from drakerelax.search.core import Run, one_blas_thread
 from drakerelax.search.global_search import global_search
 from drakerelax.search.minimax import minimax
 from drakerelax.search.motion_law import law_search
@@ -70,6 +70,7 @@ def method_settings(method, optimizer, overrides):
     return entry.settings(**values)
 
 
+@one_blas_thread
 def optimize(
     scenario,
     method=None,

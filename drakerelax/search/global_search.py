@@ -29,7 +29,7 @@ import numpy as np
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.motion import Nodes
 from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
-from drakerelax.search.core import Run, Stop
+from drakerelax.search.core import Run, Stop, one_blas_thread
 from drakerelax.search.minimax import minimax
 from drakerelax.search.parameter_sets import StepSpace
 
@@ -103,6 +103,7 @@ def _restarts(evaluator, start, settings, run, local, law_nodes, executor, scena
         )
 
 
+@one_blas_thread
 def _restart_task(scenario_yaml, base_dir, u, law_values, local, law_nodes):
     """Worker side of one restart: rebuild the problem, run minimax from ``u``; returns
     the best parameters and law values (or None when the start is not admissible)."""

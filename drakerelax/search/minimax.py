@@ -56,6 +56,7 @@ from drakerelax.motion import Nodes, nodes_from
 from drakerelax.scenario.schema import MinimaxSettings
 from drakerelax.search.core import Run, Stop, frees_clearance
 from drakerelax.search.parameter_sets import StepSpace
+from drakerelax.search.warm_lp import WarmLP
 
 
 def _limit_rows(evaluation, robot, fraction):
@@ -131,6 +132,7 @@ class _Minimax:
         self.space, self.law = space, law
         self.first_evaluation = evaluator.evaluations
         self.rows = None  # jerk rows that bound the last LP: they seed the next
+        self._lp = None  # (model, A, b, WarmLP, its jerk rows) of the last epigraph step
         self.fd_step = settings.fd_step
 
     def spend(self):
@@ -226,7 +228,11 @@ class _Minimax:
         return lo, hi, A, b
 
     def epigraph_step(self, model, lo, hi, A, b):
-        """min t s.t. ±(j0 + J d) ≤ t, by constraint generation; (d, predicted cost)."""
+        """min t s.t. ±(j0 + J d) ≤ t, by constraint generation; (d, predicted cost).
+
+        The LP is kept (:class:`WarmLP`) while the linearisation and the fixed rows stay
+        the same: the generation rounds add rows to it, and a rejected step's smaller
+        trust region only changes its bounds, so HiGHS goes on from its last basis."""
         settings, j0, J = self.settings, model.j0, model.J
         nq = self.run.best.samples.qddd.shape[1]
         signed = np.concatenate([j0, -j0])
@@ -240,21 +246,21 @@ class _Minimax:
         rows = peaks(signed, (1 - settings.active_fraction) * np.max(signed))
         if self.rows is not None:
             rows = np.union1d(rows, self.rows).astype(int)
-        n = J.shape[1]
-        c = np.zeros(n + 1)
-        c[-1] = 1.0
-        bounds = list(zip(lo, hi)) + [(0, None)]
-        fixed = np.hstack([A, np.zeros((len(b), 1))])
+        lp, in_lp = self._lp_for(model, lo, hi, A, b)
+
+        def add(new):
+            new = np.setdiff1d(new, in_lp).astype(int)
+            sign = np.where(new < j0.size, 1.0, -1.0)[:, None]
+            lp.add_rows(np.hstack([sign * J[new % j0.size], -np.ones((new.size, 1))]), -signed[new])
+            return np.union1d(in_lp, new).astype(int)
+
+        in_lp = add(rows)
         for _ in range(settings.max_rounds):
-            sign = np.where(rows < j0.size, 1.0, -1.0)[:, None]
-            A_ub = np.vstack(
-                [np.hstack([sign * J[rows % j0.size], -np.ones((rows.size, 1))]), fixed]
-            )
-            b_ub = np.concatenate([-signed[rows], b])
-            res = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
-            if res.status != 0:
+            x = lp.solve()
+            if x is None:
+                self._lp = None
                 return None
-            d, t = res.x[:-1], res.x[-1]
+            d, t = x[:-1], x[-1]
             linear = j0 + J @ d
             model_signed = np.concatenate([linear, -linear])
             missing = peaks(model_signed, t * (1 + 1e-9) + 1e-12)
@@ -262,10 +268,27 @@ class _Minimax:
                 break
             # The worst missing peaks first, so the rounds stay few and small.
             order = np.argsort(-model_signed[missing])[: settings.rows_per_round]
-            rows = np.union1d(rows, missing[order])
-        # Only the rows near binding seed the next LP, so the set does not grow.
-        self.rows = rows[model_signed[rows] >= (1 - settings.active_fraction) * t]
+            in_lp = add(missing[order])
+        self._lp = (model, A, b, lp, in_lp)
+        # Only the rows near binding seed the next linearisation's LP, so it stays small.
+        self.rows = in_lp[model_signed[in_lp] >= (1 - settings.active_fraction) * t]
         return d, float(np.max(np.abs(linear)))
+
+    def _lp_for(self, model, lo, hi, A, b):
+        """The kept LP and its jerk rows when ``model`` and the fixed rows are the last
+        step's (with the new bounds), else a new LP holding the fixed rows."""
+        bounds_lo, bounds_hi = np.append(lo, 0.0), np.append(hi, np.inf)
+        if self._lp is not None:
+            kept_model, kept_A, kept_b, lp, in_lp = self._lp
+            if kept_model is model and np.array_equal(kept_A, A) and np.array_equal(kept_b, b):
+                lp.set_bounds(bounds_lo, bounds_hi)
+                return lp, in_lp
+        n = model.J.shape[1]
+        cost = np.zeros(n + 1)
+        cost[-1] = 1.0
+        lp = WarmLP(cost, bounds_lo, bounds_hi)
+        lp.add_rows(np.hstack([A, np.zeros((len(b), 1))]), b)
+        return lp, np.zeros(0, int)
 
     def smooth_step(self, model, lo, hi, A, b, current):
         """A trust-region step of a smooth model: Gauss–Newton on the jerk samples for

@@ -96,10 +96,19 @@ class StepSpace:
         MotionLawError
             When the law's nodes would no longer be monotone.
         """
-        u = [u_i.copy() for u_i in u]
-        for k, (i, j, span, _) in enumerate(self.coords):
-            u[i][j] += span * d[k]
-        u = [v.project(u_i) for v, u_i in zip(self.volumes, u)]
+        # Only the volumes the step moves are copied and projected: the others keep
+        # their arrays, so the evaluator sees them unchanged and keeps their IK (a
+        # Jacobian column moves one volume; projecting all 21 cost more than its IK).
+        u = list(u)
+        moved = set()
+        for k, (i, j, span, _) in enumerate(self.coords[: self.n_path]):
+            if d[k] != 0:
+                if i not in moved:
+                    u[i] = u[i].copy()
+                    moved.add(i)
+                u[i][j] += span * d[k]
+        for i in moved:
+            u[i] = self.volumes[i].project(u[i])
         if self.n_law:
             values = law.values.copy()
             values[1:-1] = np.clip(values[1:-1] + self.spacing * d[self.n_path :], 0, 1)

@@ -45,6 +45,7 @@ import numpy as np
 
 from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.limits import one_line
+from drakerelax.search.core import one_blas_thread
 
 #: Violations that speeding up or slowing down the law cannot change.
 HARD_KINDS = ("position", "collision")
@@ -206,6 +207,7 @@ def region_samples(low, high, yaw_deg, count, seed):
     return poses
 
 
+@one_blas_thread
 def evaluate_placement(scenario_yaml, base_dir, max_evaluations, warm_u=None):
     """Worker side of one pose: rebuild the placed scenario from its YAML, screen its
     nominal path, run ``minimax`` on it (from ``warm_u`` when that is admissible and

@@ -19,7 +19,6 @@ import math
 
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
-from scipy.linalg import get_lapack_funcs
 
 from drakerelax.errors import DrakeRelaxError
 
@@ -83,32 +82,11 @@ class JointTrajectory:
         """The joint path Q̃ (or its ``order``-th derivative) at arc lengths ``sigma``."""
         return self._path(np.clip(sigma, 0.0, 1.0), order)
 
-    def path_derivatives(self, sigma):
-        """Q̃ and its first three derivatives at arc lengths ``sigma``, each (N, nq),
-        in one pass over the pieces of the spline: one interval search, not four."""
-        x, c = self._path.x, self._path.c
-        sigma = np.clip(np.asarray(sigma, float), 0.0, 1.0)
-        piece = np.clip(np.searchsorted(x, sigma, side="right") - 1, 0, len(x) - 2)
-        h = (sigma - x[piece])[:, None]
-        c3, c2, c1, c0 = c[0, piece], c[1, piece], c[2, piece], c[3, piece]
-        return (
-            ((c3 * h + c2) * h + c1) * h + c0,
-            (3.0 * c3 * h + 2.0 * c2) * h + c1,
-            6.0 * c3 * h + 2.0 * c2,
-            6.0 * c3,
-        )
-
     def evaluate(self, t):
         """q, q̇, q̈, q⃛ at the times ``t``: four arrays of shape (N, nq)."""
-        s, sd, sdd, sddd = self.motion_law.evaluate(t)
-        Q0, Q1, Q2, Q3 = self.path_derivatives(s)
-        sd_, sdd_, sddd_ = sd[:, None], sdd[:, None], sddd[:, None]
-        return (
-            Q0,
-            Q1 * sd_,
-            Q2 * sd_**2 + Q1 * sdd_,
-            Q3 * sd_**3 + 3.0 * Q2 * sd_ * sdd_ + Q1 * sddd_,
-        )
+        t = np.atleast_1d(np.asarray(t, float))
+        x, c = self._path.x[None], self._path.c[None]
+        return tuple(v[0] for v in _sample(x, c, law_values(self.motion_law, t))[0])
 
     def positions(self, t):
         return self.path(self.motion_law.evaluate(t)[0])
@@ -173,60 +151,41 @@ def _not_a_knot(x, y):
 
     Returns
     -------
-    ndarray, shape (K, 4, m - 1, nq)
-        ``c[k]`` in scipy's PPoly layout (highest power first).
-
-    The arithmetic is scipy's ``CubicSpline`` (not-a-knot at both ends) term by term,
-    but all K tridiagonal systems are solved in one LAPACK ``gtsv`` call: stacked on
-    the diagonal with zero couplings, the elimination never mixes two blocks.
+    c : ndarray, shape (K, 4, m - 1, nq)
+        ``c[k]`` in scipy's PPoly layout (highest power first): scipy's ``CubicSpline``
+        (not-a-knot at both ends) to round-off, by :func:`kernels.not_a_knot`.
+    ok : ndarray of bool, shape (K,)
+        False where spline k's system is singular or its slopes are not finite.
     """
+    from drakerelax.trajectory import kernels  # numba: imported where it is first needed
+
+    x = np.ascontiguousarray(x, float)
+    y = np.ascontiguousarray(y, float)
     K, m, nq = y.shape
-    dx = np.diff(x, axis=1)  # (K, m-1)
-    dxr = dx[:, :, None]
-    slope = np.diff(y, axis=1) / dxr
-    d = np.empty((K, m))
-    du = np.zeros((K, m))  # du[k, i]: row i, column i+1 (the last entry of a block: 0)
-    dl = np.zeros((K, m))  # dl[k, i]: row i+1, column i (the last entry of a block: 0)
-    d[:, 1:-1] = 2 * (dx[:, :-1] + dx[:, 1:])
-    du[:, 1:-1] = dx[:, :-1]
-    dl[:, :-2] = dx[:, 1:]
-    b = np.empty((K, m, nq))
-    b[:, 1:-1] = 3 * (dxr[:, 1:] * slope[:, :-1] + dxr[:, :-1] * slope[:, 1:])
-    d_start = (x[:, 2] - x[:, 0])[:, None]
-    d[:, 0], du[:, 0] = dx[:, 1], d_start[:, 0]
-    b[:, 0] = (
-        (dxr[:, 0] + 2 * d_start) * dxr[:, 1] * slope[:, 0] + dxr[:, 0] ** 2 * slope[:, 1]
-    ) / d_start
-    d_end = (x[:, -1] - x[:, -3])[:, None]
-    d[:, -1], dl[:, -2] = dx[:, -2], d_end[:, 0]
-    b[:, -1] = (
-        dxr[:, -1] ** 2 * slope[:, -2] + (2 * d_end + dxr[:, -1]) * dxr[:, -2] * slope[:, -1]
-    ) / d_end
-    rows = K * m
-    _, _, _, s, info = _GTSV(
-        dl.reshape(rows)[:-1],
-        d.reshape(rows),
-        du.reshape(rows)[:-1],
-        b.reshape(rows, nq),
-        overwrite_dl=1,
-        overwrite_d=1,
-        overwrite_du=1,
-        overwrite_b=1,
-    )
-    if info != 0:
-        raise DrakeRelaxError("path: the re-spline's system is singular")
-    s = s.reshape(K, m, nq)
-    # scipy's CubicHermiteSpline from the slopes s at the knots.
-    t = (s[:, :-1] + s[:, 1:] - 2 * slope) / dxr
     c = np.empty((K, 4, m - 1, nq))
-    c[:, 0] = t / dxr
-    c[:, 1] = (slope - s[:, :-1]) / dxr - t
-    c[:, 2] = s[:, :-1]
-    c[:, 3] = y[:, :-1]
-    return c
+    ok = kernels.not_a_knot(x, y, c)
+    return c, ok
 
 
-_GTSV = get_lapack_funcs("gtsv", (np.zeros(1),))
+def _sample(x, c, law_values):
+    """q, q̇, q̈, q⃛ (a list of four (K, N, nq)) of the K splines (x, c) under the motion
+    law's ``law_values`` s, ṡ, ṡ², ṡ³, s̈, s⃛ (each (N,)), and their extrema per joint
+    (K, 4, 2, nq), min then max, by :func:`kernels.sample`."""
+    from drakerelax.trajectory import kernels
+
+    x, c = np.ascontiguousarray(x, float), np.ascontiguousarray(c, float)
+    K, N, nq = x.shape[0], law_values[0].shape[0], c.shape[3]
+    out = [np.empty((K, N, nq)) for _ in range(4)]
+    extrema = np.empty((K, 4, 2, nq))
+    kernels.sample(x, c, *law_values, *out, extrema)
+    return out, extrema
+
+
+def law_values(motion_law, t):
+    """s, ṡ, ṡ², ṡ³, s̈, s⃛ of ``motion_law`` at the times ``t``, each (N,): what
+    :func:`_sample` composes a path with."""
+    s, sd, sdd, sddd = (np.ascontiguousarray(v, float) for v in motion_law.evaluate(t))
+    return s, sd, sd**2, sd**3, sdd, sddd
 
 
 class PathBatch:
@@ -264,35 +223,12 @@ class PathBatch:
             joint_names,
         )
 
-    def derivatives(self, sigma):
-        """Q̃_k and its first three derivatives at the arc lengths ``sigma`` (N,) on every
-        path at once: four arrays (K, N, nq), as :meth:`JointTrajectory.path_derivatives`
-        computes them path by path."""
-        x, c = self.x, self.c
-        K, m = x.shape
-        sigma = np.clip(np.asarray(sigma, float), 0.0, 1.0)
-        if K == 1:
-            piece = np.searchsorted(x[0], sigma, side="right")[None] - 1
-        else:
-            # One search over all paths: path k's knots and queries shifted by 2k (σ is
-            # in [0, 1]). The shift can round a query onto a knot just above it, and
-            # only that (rounding is monotone): step back where it did.
-            shift = 2.0 * np.arange(K)[:, None]
-            found = np.searchsorted((x + shift).ravel(), (sigma + shift).ravel(), side="right")
-            piece = found.reshape(K, -1) - 1 - m * np.arange(K)[:, None]
-        piece = np.clip(piece, 0, m - 2)
-        if K > 1:
-            piece -= (np.take_along_axis(x, piece, 1) > sigma) & (piece > 0)
-        h = (sigma - np.take_along_axis(x, piece, 1))[:, :, None]
-        rows = c.reshape(K * 4 * (m - 1), -1)
-        first = piece + (4 * (m - 1)) * np.arange(K)[:, None]
-        c3, c2, c1, c0 = (rows[first + r * (m - 1)] for r in range(4))
-        return (
-            ((c3 * h + c2) * h + c1) * h + c0,
-            (3.0 * c3 * h + 2.0 * c2) * h + c1,
-            6.0 * c3 * h + 2.0 * c2,
-            6.0 * c3,
-        )
+    def sample(self, law_values):
+        """q, q̇, q̈, q⃛ of every path on the grid where the motion law takes
+        ``law_values`` (s, ṡ, ṡ², ṡ³, s̈, s⃛, from :func:`law_values`): a list of four
+        arrays (K, N, nq), as :meth:`JointTrajectory.evaluate` computes them path by
+        path, and the extrema of each per joint (K, 4, 2, nq), min then max."""
+        return _sample(self.x, self.c, law_values)
 
 
 def build_paths(robot, via_q, duration, sample_rate_hz, resolution=None):
@@ -342,8 +278,10 @@ def build_paths(robot, via_q, duration, sample_rate_hz, resolution=None):
         knots_sigma = np.concatenate([knots_sigma, np.ones((K, 1))], axis=1)
         knots_q = np.concatenate([knots_q, q_dense[:, -1:]], axis=1)
     if knots_sigma.shape[1] >= 4:
-        c = _not_a_knot(knots_sigma, knots_q)
-    else:  # too few knots for the stacked solve: scipy's own special cases
+        c, ok = _not_a_knot(knots_sigma, knots_q)
+        for k in np.flatnonzero(~ok):
+            errors[k] = errors[k] or DrakeRelaxError("path: the re-spline's system is singular")
+    else:  # too few knots for the not-a-knot system: scipy's own special cases
         c = np.stack([CubicSpline(xk, yk, axis=0).c for xk, yk in zip(knots_sigma, knots_q)])
     return PathBatch(knots_sigma, c, via_q, sigma[:, ::per_segment], length, errors)
 
