@@ -156,26 +156,18 @@ def check_limits(samples, robot):
     if _all_within(samples, robot):
         return Feasibility([])
     violations = []
-    t = samples.t
-    names = samples.joint_names
-    for j, joint in enumerate(names):
-        bounds = [
-            ("position", samples.q[:, j], robot.position_lower[j], robot.position_upper[j]),
-            ("velocity", samples.qd[:, j], -robot.velocity_limits[j], robot.velocity_limits[j]),
-            (
-                "acceleration",
-                samples.qdd[:, j],
-                -robot.acceleration_limits[j],
-                robot.acceleration_limits[j],
-            ),
-        ]
-        checks = [
-            (kind, values, limit, sign)
-            for kind, values, lower, upper in bounds
-            for limit, sign in ((upper, +1), (lower, -1))
-        ]
-        for kind, values, limit, sign in checks:
-            if np.isfinite(limit):
-                _collect(violations, kind, t, values, limit, joint, sign)
+    bounds = (
+        ("position", samples.q, robot.position_lower, robot.position_upper),
+        ("velocity", samples.qd, -robot.velocity_limits, robot.velocity_limits),
+        ("acceleration", samples.qdd, -robot.acceleration_limits, robot.acceleration_limits),
+    )
+    for kind, values, lower, upper in bounds:
+        for limit, sign in ((upper, +1), (lower, -1)):
+            # All joints at once; the run-by-run report only for the joints that break
+            # this bound (an infinite bound never does).
+            broken = np.flatnonzero(np.any(sign * (values - limit) > _slack(limit), axis=0))
+            for j in broken:
+                joint = samples.joint_names[j]
+                _collect(violations, kind, samples.t, values[:, j], limit[j], joint, sign)
     violations.sort(key=lambda v: (v.time, v.joint, v.kind))
     return Feasibility(violations)

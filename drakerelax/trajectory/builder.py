@@ -262,16 +262,11 @@ def build_paths(robot, via_q, duration, sample_rate_hz, resolution=None):
     D = M.shape[0]
     q_dense = np.matmul(M, via_q)  # (K, D, nq)
     p_dense = robot.tool_positions(q_dense.reshape(K * D, nq)).reshape(K, D, 3)
-    delta = np.diff(p_dense, axis=1)
-    steps = np.sqrt(np.einsum("kij,kij->ki", delta, delta))
-    arc = np.zeros((K, D))
-    np.cumsum(steps, axis=1, out=arc[:, 1:])
-    length = arc[:, -1].copy()
+    sigma, length, shortest = _arc_length(p_dense)
     errors = [None] * K
-    for k in np.flatnonzero(~(length > 1e-9) | np.any(steps <= 1e-12 * length[:, None], axis=1)):
-        errors[k] = _degenerate(steps[k], length[k], per_segment)
-        arc[k], length[k] = np.linspace(0.0, 1.0, D), 1.0  # a placeholder that solves
-    sigma = arc / length[:, None]
+    for k in np.flatnonzero(~(length > 1e-9) | (shortest <= 1e-12 * length)):
+        errors[k] = _degenerate(p_dense[k], length[k], per_segment)
+        sigma[k], length[k] = np.linspace(0.0, 1.0, D), 1.0  # a placeholder that solves
     keep = slice(None, None, resolution.respline)
     knots_sigma, knots_q = sigma[:, keep], q_dense[:, keep]
     if (D - 1) % resolution.respline:
@@ -286,9 +281,22 @@ def build_paths(robot, via_q, duration, sample_rate_hz, resolution=None):
     return PathBatch(knots_sigma, c, via_q, sigma[:, ::per_segment], length, errors)
 
 
-def _degenerate(steps, length, per_segment):
+def _arc_length(p):
+    """σ (K, D), the normalised arc length along each of the K polylines p (K, D, 3), the
+    lengths (K,) and each one's shortest step (K,), by :func:`kernels.arc_length`."""
+    from drakerelax.trajectory import kernels
+
+    sigma = np.empty(p.shape[:2])
+    length, shortest = np.empty(p.shape[0]), np.empty(p.shape[0])
+    kernels.arc_length(np.ascontiguousarray(p), sigma, length, shortest)
+    return sigma, length, shortest
+
+
+def _degenerate(p, length, per_segment):
+    """The error of a path whose tool point does not move, or stands still somewhere."""
     if not length > 1e-9:
         return DrakeRelaxError("path: the tool point does not move (zero path length)")
+    steps = np.linalg.norm(np.diff(p, axis=0), axis=1)
     segment = int(np.flatnonzero(steps <= 1e-12 * length)[0]) // per_segment
     return DrakeRelaxError(
         f"path: the tool point stands still between via-points "

@@ -1,5 +1,6 @@
-"""The trajectory builder's two hot loops, compiled (numba): the re-spline's not-a-knot
-coefficients and the sampling of the paths under the motion law.
+"""The trajectory builder's hot loops, compiled (numba): the arc length of the dense tool
+points, the re-spline's not-a-knot coefficients and the sampling of the paths under the
+motion law.
 
 The re-spline does scipy's ``CubicSpline`` arithmetic (not-a-knot at both ends, the
 tridiagonal system by LAPACK ``dgtsv``'s elimination with partial pivoting, then the
@@ -17,6 +18,37 @@ by zero give inf or nan, as numpy does, instead of raising.
 
 import numpy as np
 from numba import njit
+
+
+@njit(cache=True, error_model="numpy")
+def arc_length(p, sigma, length, shortest):
+    """Normalised arc length of K polylines, numpy's sums in numpy's order.
+
+    Parameters
+    ----------
+    p : ndarray, shape (K, D, 3)
+        The points of each polyline.
+    sigma : ndarray, shape (K, D)
+        Filled with the distance along the polyline to each point over its length (nan
+        or inf where the length is 0).
+    length, shortest : ndarray, shape (K,)
+        Filled with each polyline's length and its shortest step.
+    """
+    K, D = p.shape[0], p.shape[1]
+    for k in range(K):
+        arc, low = 0.0, np.inf
+        sigma[k, 0] = 0.0
+        for i in range(1, D):
+            dx = p[k, i, 0] - p[k, i - 1, 0]
+            dy = p[k, i, 1] - p[k, i - 1, 1]
+            dz = p[k, i, 2] - p[k, i - 1, 2]
+            step = np.sqrt(dx * dx + dy * dy + dz * dz)
+            arc += step
+            sigma[k, i] = arc
+            low = min(low, step)
+        length[k], shortest[k] = arc, low
+        for i in range(D):
+            sigma[k, i] = sigma[k, i] / arc
 
 
 @njit(cache=True, error_model="numpy")
