@@ -4,12 +4,13 @@ rebuilt for the solve, re-checked by forward kinematics; 0.97 ms when the target
 set), so that a loaded machine does not decide:
 
 * one evaluation with one via-point changed: ≤ 0.8 ms (≤ 0.82 reference solves);
-* a Jacobian of all 63 columns (one per via-volume coordinate, +1e-3): ≤ 25 ms (≤ 26);
+* minimax's Jacobian of all 63 columns (one per via-volume coordinate): ≤ 25 ms (≤ 26);
 * the whole ``drakerelax optimize carm_case_a`` process, rubber band: ≤ 2 s (≤ 2,062);
 * case A with ``minimax`` to ≤ 0.35 rad/s³: ≤ 5 s (≤ 5,155);
 * the cost of a rubber-band sweep for 11, 21, 41, 81 cones (O(n)).
 
-Also the stages of one evaluation, the Jacobian in chunks of 1, 4, 16, 64 candidates, and
+Also the stages of one evaluation, and the 63 columns (+1e-3 each) through
+``Evaluator.evaluate_many`` in chunks of 1, 4, 16, 64 candidates (all results kept), and
 on a 2-thread and a 2-process executor. Medians, all in one run.
 
 Run::
@@ -28,6 +29,10 @@ from pathlib import Path
 
 import drakerelax as dr
 import drakerelax.ik as ik_module
+from drakerelax.scenario import MinimaxSettings
+from drakerelax.search.core import Run
+from drakerelax.search.minimax import _Minimax
+from drakerelax.search.parameter_sets import StepSpace
 from drakerelax.trajectory.builder import build_paths
 
 _WORKER = {}
@@ -59,12 +64,14 @@ def columns(base, h=1e-3):
 
 def reference_solve_ms(scenario, base, repeats=3):
     """Median ms of the issue's reference: Drake IK with SNOPT, program per solve, the
-    solution re-checked by FK against the volume, on the 21 nominal targets."""
+    solution re-checked by FK against the volume, on the targets of the one-evaluation
+    benchmark (each via-point's tilt ±0.01 rad, warm-started from the base path)."""
     robot = dr.Robot("package://drakerelax/robots/carm_robot.urdf", "xray_source", ik="drake")
     times = []
-    for _ in range(repeats):
+    for k in range(repeats * 2):
         for i, volume in enumerate(scenario.volumes):
-            u = volume.nominal_parameters
+            u = base.u[i].copy()
+            u[1] += 0.01 if k % 2 == 0 else -0.01
             t0 = time.perf_counter()
             q = ik_module._snopt_solve(robot, volume, volume.pose(u), base.q[i], i)
             assert not ik_module._why_not(robot, volume, q)
@@ -174,13 +181,15 @@ def main(argv=None):
     r = args.repeats
     seq = median_ms(lambda k: [ev.evaluate(u, base=base) for u in us], r)
     print(f"{len(us)} Jacobian columns, one by one: {seq:.1f} ms")
-    best = None
     for chunk in (1, 4, 16, 64):
         ev.chunk = chunk
         t = median_ms(lambda k: ev.evaluate_many(us, base, return_exceptions=True), r)
         print(f"  evaluate_many, chunk {chunk}: {t:.1f} ms ({t / seq:.2f}x one by one)")
-        best = t if chunk == 16 else best
-    report(f"{len(us)} Jacobian columns, evaluate_many (chunk 16)", best, ref, "jacobian")
+    ev.chunk = 16
+    search = _Minimax(ev, Run(base), MinimaxSettings(), StepSpace(ev.volumes), None)
+    search.jacobian(base)
+    t = median_ms(lambda k: search.jacobian(base), r)
+    report(f"minimax's Jacobian of the {len(us)} columns (jacobian())", t, ref, "jacobian")
     halves = [us[: len(us) // 2], us[len(us) // 2 :]]
     with ThreadPoolExecutor(2) as pool:
         t = median_ms(

@@ -22,17 +22,14 @@ def max_joint_acceleration(samples):
     return float(np.max(np.abs(samples.qdd)))
 
 
-def _max_abs(values):
-    """(K, N, nq) -> (K,): max |value| of each candidate."""
-    return np.max(np.abs(values), axis=(1, 2))
+#: Costs that are the largest |value| of one derivative, by its order (0 q, 1 q̇, 2 q̈,
+#: 3 q⃛): the evaluator reads them off the per-joint extrema the sampling computes.
+LARGEST_OF = {max_joint_jerk: 3, max_joint_acceleration: 2}
 
-
-#: The same costs on K stacked candidates at once, ``(q, qd, qdd, qddd)`` each
-#: (K, N, nq) -> (K,); a cost not listed here is called candidate by candidate.
+#: Other costs on K stacked candidates at once, ``(q, qd, qdd, qddd)`` each
+#: (K, N, nq) -> (K,); a cost in neither table is called candidate by candidate.
 BATCHED = {
-    max_joint_jerk: lambda q, qd, qdd, qddd: _max_abs(qddd),
     rms_joint_jerk: lambda q, qd, qdd, qddd: np.sqrt(np.mean(qddd**2, axis=(1, 2))),
-    max_joint_acceleration: lambda q, qd, qdd, qddd: _max_abs(qdd),
 }
 
 #: Named costs and their units, as the scenario's ``cost`` key names them.

@@ -13,7 +13,7 @@ import numpy as np
 
 from drakerelax.check.clearance import ClearanceCheck
 from drakerelax.check.limits import Feasibility, check_limits, within_limits_many
-from drakerelax.costs import BATCHED
+from drakerelax.costs import BATCHED, LARGEST_OF
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.ik import solve_via_point
 from drakerelax.trajectory.builder import (
@@ -83,8 +83,10 @@ class Evaluator:
         self.evaluations = 0
         self.ik_solves = 0
         self._law_cache = None  # (law, its values on the cost grid)
-        #: Candidates per stacked pass of :meth:`evaluate_many` (benchmarks/bench_pipeline.py).
-        self.chunk = 16
+        #: Candidates per stacked pass of :meth:`evaluate_many`: 4 keep a pass's arrays
+        #: (≈ 1 MB per candidate) in the cache and off fresh pages; 16 made minimax's
+        #: case-A Jacobian 1.2x slower (benchmarks/bench_pipeline.py).
+        self.chunk = 4
         #: drakerelax.check.clearance.ClearanceCheck, or None (no obstacles, no check).
         self.clearance = None
 
@@ -198,8 +200,11 @@ class Evaluator:
         paths = build_paths(robot, qs, law.duration, self.sample_rate_hz, self.resolution)
         t, values = self._law_grid(law)
         (q, qd, qdd, qddd), extrema = paths.sample(values)
-        batched = BATCHED.get(self.cost)
-        costs = batched(q, qd, qdd, qddd) if batched is not None else None
+        batched, order = BATCHED.get(self.cost), LARGEST_OF.get(self.cost)
+        if order is not None:  # max |x| over samples and joints = max(|min|, |max|) per joint
+            costs = np.max(np.abs(extrema[:, order]), axis=(1, 2))
+        else:
+            costs = batched(q, qd, qdd, qddd) if batched is not None else None
         within = within_limits_many(extrema, robot)
         evaluated = 0
         for j, k in enumerate(solved):

@@ -150,13 +150,16 @@ class _Minimax:
     def jacobian(self, base):
         """Values at ``base`` and their forward differences, one column per variable.
 
-        The path columns are evaluated together (``Evaluator.evaluate_many``): first every
-        column's first FD sign, then, in a second call, the other sign of the columns
+        The path columns are evaluated together (``Evaluator.evaluate_many``, a chunk at
+        a time, each trial reduced to its values at once: keeping 63 whole evaluations,
+        ≈ 1 MB each, cost 10,000 page faults and 40 % of a case-A Jacobian): first every
+        column's first FD sign, then, in a second pass, the other sign of the columns
         whose first one failed. The evaluation budget is spent as if one by one."""
         space, settings = self.space, self.settings
         limits = _limit_rows(base, self.evaluator.robot, settings.limit_fraction)
         j0, l0 = _values(base, limits)
-        J = np.zeros((j0.size, space.n))
+        # Built by rows (one contiguous row per variable), used as its transpose J.
+        JT = np.zeros((space.n, j0.size))
         L = [np.zeros((v.size, space.n)) for v in l0]
         g = np.zeros(space.n)
         frozen = np.zeros(space.n, bool)
@@ -181,22 +184,26 @@ class _Minimax:
                     path.append((k, u))
                 else:
                     try:
-                        trials[k] = (self.evaluator.evaluate_motion_law(law_k, base), h)
+                        trial = self.evaluator.evaluate_motion_law(law_k, base)
                     except DrakeRelaxError:
-                        pass
-            if path:
+                        continue
+                    trials[k] = (_values(trial, limits), trial.cost, h)
+            chunk = self.evaluator.chunk
+            for first in range(0, len(path), chunk):
+                part = path[first : first + chunk]
                 evaluated = self.evaluator.evaluate_many(
-                    [u for _, u in path], base=base, return_exceptions=True
+                    [u for _, u in part], base=base, return_exceptions=True
                 )
-                for (k, u), trial in zip(path, evaluated):
+                for (k, u), trial in zip(part, evaluated):
                     if isinstance(trial, DrakeRelaxError):
                         continue  # unreachable, or a degenerate path
                     i = space.coords[k][0]
                     if np.max(np.abs(trial.q[i] - base.q[i])) > settings.branch_tol:
                         continue  # the IK jumped branch: not a derivative
-                    trials[k] = (trial, space.step_of(k, base.u, u))
+                    step = space.step_of(k, base.u, u)
+                    trials[k] = (_values(trial, limits), trial.cost, step)
             for k in batch:
-                if k in trials and abs(trials[k][1]) > 1e-3 * self.fd_step:
+                if k in trials and abs(trials[k][2]) > 1e-3 * self.fd_step:
                     columns[k] = trials[k]
             if rest:
                 raise Stop(StopReason.EVALUATIONS)
@@ -205,13 +212,12 @@ class _Minimax:
             if k not in columns:
                 frozen[k] = True  # a zero column: keep the coordinate still this step
                 continue
-            trial, step = columns[k]
-            jt, lt = _values(trial, limits)
-            J[:, k] = (jt - j0) / step
+            (jt, lt), cost, step = columns[k]
+            JT[k] = (jt - j0) / step
             for m in range(len(L)):
                 L[m][:, k] = (lt[m] - l0[m]) / step
-            g[k] = (trial.cost - base.cost) / step
-        return _Model(limits, j0, l0, J, L, g, frozen)
+            g[k] = (cost - base.cost) / step
+        return _Model(limits, j0, l0, JT.T, L, g, frozen)
 
     def constraints(self, model, current, delta):
         """Bounds and all inequality rows (parameter sets and linearised limits)."""
