@@ -62,21 +62,34 @@ def columns(base, h=1e-3):
     return out
 
 
-def reference_solve_ms(scenario, base, repeats=3):
-    """Median ms of the issue's reference: Drake IK with SNOPT, program per solve, the
-    solution re-checked by FK against the volume, on the targets of the one-evaluation
-    benchmark (each via-point's tilt ±0.01 rad, warm-started from the base path)."""
+def reference_solver(scenario, base):
+    """One call of the issue's reference: Drake IK with SNOPT, the program built for the
+    solve, the solution re-checked by FK against the volume, on the targets of the
+    one-evaluation benchmark (via-point k % 21's tilt ±0.01 rad, warm-started from the
+    base path)."""
     robot = dr.Robot("package://drakerelax/robots/carm_robot.urdf", "xray_source", ik="drake")
-    times = []
-    for k in range(repeats * 2):
-        for i, volume in enumerate(scenario.volumes):
-            u = base.u[i].copy()
-            u[1] += 0.01 if k % 2 == 0 else -0.01
-            t0 = time.perf_counter()
-            q = ik_module._snopt_solve(robot, volume, volume.pose(u), base.q[i], i)
-            assert not ik_module._why_not(robot, volume, q)
-            times.append((time.perf_counter() - t0) * 1e3)
-    return statistics.median(times)
+
+    def solve(k):
+        i = k % len(scenario.volumes)
+        volume, u = scenario.volumes[i], base.u[i].copy()
+        u[1] += 0.01 if (k // len(scenario.volumes)) % 2 == 0 else -0.01
+        q = ik_module._snopt_solve(robot, volume, volume.pose(u), base.q[i], i)
+        assert not ik_module._why_not(robot, volume, q)
+
+    return solve
+
+
+def interleaved_ms(calls, rounds=6, per_round=50):
+    """Median ms of each call, timed in alternating blocks, so that a machine whose
+    speed drifts (this one's varies by up to 1.7x) affects them alike."""
+    times = {name: [] for name in calls}
+    for r in range(rounds):
+        for name, fn in calls.items():
+            for k in range(r * per_round, (r + 1) * per_round):
+                t0 = time.perf_counter()
+                fn(k)
+                times[name].append((time.perf_counter() - t0) * 1e3)
+    return {name: statistics.median(ts) for name, ts in times.items()}
 
 
 def report(name, ms, reference_ms, target_key=None):
@@ -164,28 +177,31 @@ def main(argv=None):
     sc = dr.load_scenario(dr.bundled_scenario("carm_case_a"))
     ev = dr.Evaluator.of(sc)
     base = ev.initial()
-    ref = reference_solve_ms(sc, base)
-    print(f"reference, Drake IK + SNOPT (program per solve) + FK check: {ref:.3f} ms")
 
     def one(k):
         u = [x.copy() for x in base.u]
-        u[k % len(u)][1] += 0.01 if k % 2 == 0 else -0.01
+        u[k % len(u)][1] += 0.01 if (k // len(u)) % 2 == 0 else -0.01
         ev.evaluate(u, base=base)
 
+    reference = reference_solver(sc, base)
     median_ms(one, 42)
-    one_ms = median_ms(one, 300)
-    report("one evaluation, one via-point changed (median of 300)", one_ms, ref, "one")
+    median_ms(reference, 42)
+    measured = interleaved_ms({"one": one, "reference": reference})
+    ref, one_ms = measured["reference"], measured["one"]
+    print(f"reference, Drake IK + SNOPT (program per solve) + FK check: {ref:.3f} ms")
+    report("one evaluation, one via-point changed (median of 300, interleaved)", one_ms, ref, "one")
     for name, ms in stages(ev, base, sc).items():
         print(f"  {name}: {ms:.3f} ms")
     us = columns(base)
     r = args.repeats
     seq = median_ms(lambda k: [ev.evaluate(u, base=base) for u in us], r)
     print(f"{len(us)} Jacobian columns, one by one: {seq:.1f} ms")
+    default_chunk = ev.chunk
     for chunk in (1, 4, 16, 64):
         ev.chunk = chunk
         t = median_ms(lambda k: ev.evaluate_many(us, base, return_exceptions=True), r)
         print(f"  evaluate_many, chunk {chunk}: {t:.1f} ms ({t / seq:.2f}x one by one)")
-    ev.chunk = 16
+    ev.chunk = default_chunk
     search = _Minimax(ev, Run(base), MinimaxSettings(), StepSpace(ev.volumes), None)
     search.jacobian(base)
     t = median_ms(lambda k: search.jacobian(base), r)
