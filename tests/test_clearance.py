@@ -98,6 +98,23 @@ def test_path_through_an_obstacle_names_the_pair_and_time(pointer):
     assert violation.value < 0 < violation.limit == 0.05
 
 
+def test_final_bound_between_samples_is_taken_on_the_uniform_grid(pointer):
+    """Via-point times between samples join the distance check, not the bound: its
+    chord deviation comes from second differences, which a grid with a short interval
+    next to a full one would inflate (it lowered the patient case below its margin)."""
+    law = dr.MinimumJerk(2.0)
+    trajectory = dr.build_trajectory(pointer, np.array([[-1.2], [-0.9], [-0.5]]), law, 250.0)
+    check = ClearanceCheck(pointer, ClearanceSpec(min_distance=0.05), 250.0)
+    grid = np.arange(501) / 250.0
+    off_grid = [0.6011, 1.3007]  # 0.1 ms and 0.7 ms past a sample
+    clearance, _ = check.final_check(trajectory, 250.0, off_grid)
+    uniform = check.model.interval_bounds(trajectory.positions(grid), threshold=np.inf)
+    assert clearance.bound == pytest.approx(uniform.min() + 0.05, abs=1e-12)
+    dense_t = np.linspace(0.0, 2.0, 200001)
+    assert closed_form(trajectory.positions(dense_t)[:, 0]).min() >= clearance.bound - 1e-12
+    assert set(off_grid) <= set(clearance.t.tolist())  # the distances do include them
+
+
 def _drake_min_clearance(robot, q):
     """An independent scene-graph query: min signed distance over robot-obstacle pairs."""
     plant, scene_graph = robot.plant, robot.scene_graph

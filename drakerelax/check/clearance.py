@@ -122,17 +122,23 @@ def scene_graph_clearance(robot, Q, t, min_distance, self_collision=True, horizo
     return distance, pairs, self_pair
 
 
-def trajectory_clearance(robot, model, t, Q):
-    """The final check of a sampled trajectory: Drake's distances on every sample, and
-    the bound between samples from the motion of the robot's spheres (``model``)."""
+def trajectory_clearance(robot, model, t, Q, grid_Q=None):
+    """The final check of a sampled trajectory: Drake's distances on every configuration
+    of Q (at times t), and the bound between samples from the motion of the robot's
+    spheres (``model``) on ``grid_Q``, the samples of a uniform time grid (default Q,
+    when t is one)."""
     distance, pairs, self_pair = scene_graph_clearance(
         robot, Q, t, model.min_distance, model.self_collision, horizon=0.1
     )
     # Between samples: the search's own interval bound, sphere by sphere, on every sample
     # (the spheres' distances are Drake's, to 1e-15 m; tested). Reported as a distance to
-    # the obstacles: the excess over the margin plus the margin.
-    if len(distance) > 1:
-        excess = float(np.min(model.interval_bounds_compiled(Q, threshold=np.inf)))
+    # the obstacles: the excess over the margin plus the margin. Its chord deviation δ
+    # comes from second differences, which need a uniform grid: with the via times in
+    # it, a short interval next to a full one reads as an acceleration and lowered the
+    # patient case's bound by 0.23 mm (below its margin) for nothing.
+    grid_Q = Q if grid_Q is None else grid_Q
+    if len(grid_Q) > 1:
+        excess = float(np.min(model.interval_bounds_compiled(grid_Q, threshold=np.inf)))
         bound = excess + model.min_distance
     else:
         bound = float(distance.min())
@@ -190,9 +196,12 @@ class ClearanceCheck:
     def final_check(self, trajectory, sample_rate_hz, via_times=()):
         """The result's check: Drake's distances on every sample and at the via-points,
         conservative between samples; a :class:`Clearance` and its violations."""
-        t = np.union1d(sample_times(trajectory.duration, sample_rate_hz), np.asarray(via_times))
+        grid = sample_times(trajectory.duration, sample_rate_hz)
+        t = np.union1d(grid, np.asarray(via_times))
         Q = trajectory.positions(t)
-        clearance = trajectory_clearance(self.robot, self.model, t, Q)
+        clearance = trajectory_clearance(
+            self.robot, self.model, t, Q, grid_Q=trajectory.positions(grid)
+        )
         return clearance, clearance_violations(clearance, self.self_margin)
 
 

@@ -31,6 +31,9 @@ class WarmLP:
         # Before anything else: with output on, HiGHS logs its header and every solve.
         self._highs.setOptionValue("output_flag", False)
         self._highs.setOptionValue("threads", 1)
+        # Presolve costs more than it removes from these small dense LPs (64 columns):
+        # off, the cold solves of case A took half the time (0.75 s against 1.59 s).
+        self._highs.setOptionValue("presolve", "off")
         self.n = len(c)
         self._columns = np.arange(self.n, dtype=np.int32)
         self._highs.addVars(self.n, np.asarray(lo, float), np.asarray(hi, float))
