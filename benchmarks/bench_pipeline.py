@@ -79,17 +79,15 @@ def reference_solver(scenario, base):
     return solve
 
 
-def interleaved_ms(calls, rounds=6, per_round=50):
-    """Median ms of each call, timed in alternating blocks, so that a machine whose
-    speed drifts (this one's varies by up to 1.7x) affects them alike."""
-    times = {name: [] for name in calls}
-    for r in range(rounds):
-        for name, fn in calls.items():
-            for k in range(r * per_round, (r + 1) * per_round):
-                t0 = time.perf_counter()
-                fn(k)
-                times[name].append((time.perf_counter() - t0) * 1e3)
-    return {name: statistics.median(ts) for name, ts in times.items()}
+def sandwiched_ms(fn, reference, count=300):
+    """Median ms of ``fn`` over ``count`` calls in a row (as a search makes them), and of
+    the reference over ``count`` calls before and as many after: a machine whose speed
+    drifts (this one's varies by up to 1.7x) then weighs on both alike. (Alternating in
+    short blocks instead evicts the caches and slowed the pipeline by 1.2-1.6x.)"""
+    before = median_ms(reference, count)
+    ms = median_ms(fn, count)
+    after = median_ms(reference, count)
+    return ms, statistics.mean([before, after])
 
 
 def report(name, ms, reference_ms, target_key=None):
@@ -186,10 +184,9 @@ def main(argv=None):
     reference = reference_solver(sc, base)
     median_ms(one, 42)
     median_ms(reference, 42)
-    measured = interleaved_ms({"one": one, "reference": reference})
-    ref, one_ms = measured["reference"], measured["one"]
+    one_ms, ref = sandwiched_ms(one, reference)
     print(f"reference, Drake IK + SNOPT (program per solve) + FK check: {ref:.3f} ms")
-    report("one evaluation, one via-point changed (median of 300, interleaved)", one_ms, ref, "one")
+    report("one evaluation, one via-point changed (median of 300)", one_ms, ref, "one")
     for name, ms in stages(ev, base, sc).items():
         print(f"  {name}: {ms:.3f} ms")
     us = columns(base)
