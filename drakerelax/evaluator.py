@@ -2,9 +2,11 @@
 
 The optimiser changes one via-point at a time, so an evaluation re-solves only the IK
 of the via-points whose parameters differ from a base evaluation (warm-started from the
-base's solution there, which keeps the IK branch), and reuses the rest. Everything
-after IK is vectorised numpy, and :meth:`Evaluator.evaluate_many` takes many candidates
-through it at once as stacked arrays.
+base's solution there, which keeps the IK branch), and reuses the rest. After IK the
+path is built and sampled by the builder's compiled loops (trajectory/kernels.py,
+robot/chain_kernel.py); :meth:`Evaluator.evaluate_many` takes many candidates through
+them at once as stacked arrays, and the limit test and the max costs are read off the
+per-joint extrema the sampling returns.
 """
 
 from dataclasses import dataclass
@@ -149,7 +151,7 @@ class Evaluator:
 
         After the IK (candidate by candidate, each against ``base``), the paths are
         built, sampled, costed and checked as stacked arrays (candidates, samples,
-        joints), with no loop over candidates or samples.
+        joints), a chunk of candidates at a time, with no Python loop over samples.
 
         Parameters
         ----------

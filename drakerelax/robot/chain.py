@@ -5,8 +5,10 @@ configurations, where one ``CalcRelativeTransform`` per configuration costs more
 the whole rest of an evaluation. So, for the common case of a serial chain of revolute,
 prismatic and fixed joints between world and tool, :func:`serial_chain` reads the very
 same chain -- joint frames, axes and fixed offsets -- from the plant and
-:func:`chain_poses` evaluates it as batched numpy products. The test suite checks it
-against the plant's own forward kinematics.
+:func:`chain_poses` evaluates it as batched numpy products; :func:`chain_positions`,
+the tool point alone (all the arc length needs), runs in the compiled loop of
+:mod:`chain_kernel`. The test suite checks both against the plant's own forward
+kinematics.
 """
 
 import numpy as np
