@@ -181,7 +181,7 @@ class Evaluator:
         # the caches (benchmarks/bench_pipeline.py measures the chunk sizes).
         for first in range(0, len(solved), self.chunk):
             chunk = slice(first, first + self.chunk)
-            self.evaluations += self._score_many(us, solved[chunk], qs[chunk], results)
+            self._score_many(us, solved[chunk], qs[chunk], results)
         if not return_exceptions:
             for result in results:
                 if isinstance(result, DrakeRelaxError):
@@ -196,8 +196,7 @@ class Evaluator:
         return self._law_cache[1:]
 
     def _score_many(self, us, solved, qs, results):
-        """Build, sample, cost and check the solved candidates; fill ``results`` and
-        return how many were evaluated."""
+        """Build, sample, cost and check the solved candidates; fill ``results``."""
         law, robot, names = self.motion_law, self.robot, self.robot.joint_names
         paths = build_paths(robot, qs, law.duration, self.sample_rate_hz, self.resolution)
         t, values = self._law_grid(law)
@@ -208,7 +207,6 @@ class Evaluator:
         else:
             costs = batched(q, qd, qdd, qddd) if batched is not None else None
         within = within_limits_many(extrema, robot)
-        evaluated = 0
         for j, k in enumerate(solved):
             if paths.errors[j] is not None:
                 results[k] = paths.errors[j]
@@ -220,8 +218,7 @@ class Evaluator:
             results[k] = self._with_clearance(
                 Evaluation(us[k], qs[j], trajectory, samples, cost, feasibility)
             )
-            evaluated += 1
-        return evaluated
+            self.evaluations += 1
 
     def evaluate_motion_law(self, motion_law, base):
         """The base path under another motion law of the same duration (no IK)."""

@@ -199,9 +199,8 @@ class ClearanceCheck:
         grid = sample_times(trajectory.duration, sample_rate_hz)
         t = np.union1d(grid, np.asarray(via_times))
         Q = trajectory.positions(t)
-        clearance = trajectory_clearance(
-            self.robot, self.model, t, Q, grid_Q=trajectory.positions(grid)
-        )
+        grid_Q = Q[np.searchsorted(t, grid)]  # t holds every grid time exactly
+        clearance = trajectory_clearance(self.robot, self.model, t, Q, grid_Q=grid_Q)
         return clearance, clearance_violations(clearance, self.self_margin)
 
 

@@ -6,10 +6,10 @@ above all, libm's sine and cosine, which numpy calls one value at a time (≈ 9 
 the 2 × 15,006 of a case-A path cost 0.28 ms, more than the rest of the chain). Here
 the configurations go through in blocks that stay in the cache, every step is a loop
 the compiler vectorises, and the sine and cosine are :func:`_sincos`: fdlibm's
-argument reduction and kernel polynomials (the code glibc's and musl's ``sin`` descend
-from), written without branches so that they vectorise too. They are within 1 ulp of
-libm's and equal to them on ≈ 97 % of arguments (tests/test_pipeline.py). Measured by
-benchmarks/bench_pipeline.py. ``cache=True`` keeps the compiled code between processes.
+argument reduction and kernel polynomials (as in FreeBSD's and musl's libm), written
+without branches so that they vectorise too. They are within 1 ulp of glibc's (tested
+in tests/test_pipeline.py) and equal to them on ≈ 97 % of arguments (measured). Times
+in benchmarks/bench_pipeline.py. ``cache=True`` keeps the compiled code between processes.
 """
 
 import math

@@ -101,7 +101,7 @@ class StepSpace:
         # Jacobian column moves one volume; projecting all 21 cost more than its IK).
         u = list(u)
         moved = set()
-        for k, (i, j, span, _) in enumerate(self.coords[: self.n_path]):
+        for k, (i, j, span, _) in enumerate(self.coords):
             if d[k] != 0:
                 if i not in moved:
                     u[i] = u[i].copy()
