@@ -14,7 +14,7 @@ import statistics
 import time
 
 import drakerelax as dr
-from drakerelax.envelope import trajectory_envelope
+from drakerelax.check.envelope import trajectory_envelope
 
 
 def envelope_seconds(result, robot, calls):

@@ -7,12 +7,12 @@ path. This script times that call, cycling the changed via-point over all 21 vol
 and alternating the change of its second parameter (an approach-axis angle) between
 +delta and -delta, and then times each stage on its own:
 
-* the single IK solve (``drakerelax.ik.solve_via_point``, warm-started like the
+* the single IK solve (``drakerelax.robot.ik.solve_via_point``, warm-started like the
   evaluator does, from the base solution at that via-point),
 * ``drakerelax.trajectory.build_trajectory`` on ``base.q``,
 * ``JointTrajectory.sample`` at the scenario's rate (250 Hz),
 * the cost (``scenario.cost``, max joint jerk),
-* ``drakerelax.feasibility.check_limits``.
+* ``drakerelax.check.limits.check_limits``.
 
 The stages are timed in blocks by default (``--mode blocked``); timing them
 interleaved with the evaluations (``--mode interleaved``) spreads background load
@@ -35,9 +35,9 @@ import time
 import numpy as np
 
 import drakerelax as dr
-from drakerelax.evaluate import Evaluator
-from drakerelax.feasibility import check_limits
-from drakerelax.ik import solve_via_point
+from drakerelax.check.limits import check_limits
+from drakerelax.evaluation.evaluator import Evaluator
+from drakerelax.robot.ik import solve_via_point
 from drakerelax.trajectory import build_trajectory
 
 #: Target median time of one evaluation with one via-point changed (ms).

@@ -15,7 +15,7 @@ import numpy as np
 from pydrake.math import RollPitchYaw
 
 import drakerelax as dr
-import drakerelax.ik as ik_module
+import drakerelax.robot.ik as ik_module
 
 
 def median_us(solve, cases, repeats):

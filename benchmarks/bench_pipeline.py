@@ -28,7 +28,7 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 
 import drakerelax as dr
-import drakerelax.ik as ik_module
+import drakerelax.robot.ik as ik_module
 from drakerelax.scenario import MinimaxSettings
 from drakerelax.search.core import Run
 from drakerelax.search.minimax import _Minimax

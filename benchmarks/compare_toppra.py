@@ -1,5 +1,5 @@
 """The two TOPP-RA implementations on the case-A paths: the ``toppra`` package and Drake's
-``pydrake.multibody.optimization.Toppra`` (why ``drakerelax.envelope`` uses the former).
+``pydrake.multibody.optimization.Toppra`` (why ``drakerelax.check.envelope`` uses the former).
 
 For the initial path and the path after one iteration, on uniform σ grids, each solver's
 time-optimal law is sampled at 1 kHz and judged by the grid check: the largest ratio of
@@ -17,8 +17,8 @@ from pydrake.multibody.optimization import Toppra, ToppraDiscretization
 from pydrake.trajectories import PiecewisePolynomial
 
 import drakerelax as dr
-from drakerelax.envelope import speed_envelope
-from drakerelax.evaluate import Evaluator
+from drakerelax.check.envelope import speed_envelope
+from drakerelax.evaluation.evaluator import Evaluator
 
 logging.getLogger("drake").setLevel(logging.CRITICAL)
 GRIDS = (200, 500, 1000, 2000)

@@ -6,7 +6,7 @@ import pytest
 from small_case import small_carm_yaml
 
 import drakerelax as dr
-from drakerelax.evaluator import Evaluator
+from drakerelax.evaluation.evaluator import Evaluator
 
 CARM_URL = "package://drakerelax/robots/carm_robot.urdf"
 UR5E_URL = "package://drakerelax/robots/ur5e.urdf"

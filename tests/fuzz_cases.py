@@ -19,7 +19,7 @@ from pathlib import Path
 import yaml
 from small_case import small_carm_yaml
 
-MODELS = Path(__file__).resolve().parents[1] / "drakerelax" / "models"
+MODELS = Path(__file__).resolve().parents[1] / "models"
 
 POSE_BALL_YAML = """
 name: small_pose_ball
@@ -343,7 +343,7 @@ def check_case(folder, files, evaluate=True):
         "warning" (a numpy warning before a rejection), "other" (another exception).
     """
     import drakerelax as dr
-    from drakerelax.evaluator import Evaluator
+    from drakerelax.evaluation.evaluator import Evaluator
 
     folder = Path(folder)
     for name, data in files.items():

@@ -12,7 +12,7 @@ from small_case import small_carm_yaml, strict_ur5e_yaml
 from test_approach import with_home
 
 import drakerelax as dr
-from drakerelax.evaluator import Evaluator
+from drakerelax.evaluation.evaluator import Evaluator
 from drakerelax.scenario.seed import seed_branches
 
 SEED_LINE = "  q_seed: [-0.454, -0.198, 0.327, -1.314, -0.471, 1.983]\n"

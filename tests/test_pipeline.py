@@ -10,7 +10,7 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 import drakerelax as dr
-from drakerelax.evaluator import Evaluator
+from drakerelax.evaluation.evaluator import Evaluator
 from drakerelax.trajectory.builder import PathBatch, Samples, _not_a_knot, build_paths
 
 
@@ -178,7 +178,7 @@ def test_limit_test_on_extrema_is_the_sample_by_sample_check(case_a):
 
 
 def test_changed_volumes_are_the_unequal_ones():
-    from drakerelax.evaluator import _changed
+    from drakerelax.evaluation.evaluator import _changed
 
     rng = np.random.default_rng(4)
     base = [rng.normal(size=size) for size in (3, 3, 6, 0, 4, 3)]

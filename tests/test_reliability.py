@@ -24,9 +24,10 @@ import drakerelax as dr
 from drakerelax.io import files as io_files
 from drakerelax.io import recover, strict_json
 from drakerelax.limits import MAX_VOLUMES
+from drakerelax.robot import models_dir
 
 CLI = [sys.executable, "-m", "drakerelax"]
-MODELS = Path(dr.__file__).parent / "models" / "robots"
+MODELS = models_dir() / "robots"
 
 
 def rejected(text, match, tmp_path=None):

@@ -6,7 +6,7 @@ import pytest
 from small_case import small_carm_yaml
 
 import drakerelax as dr
-from drakerelax.evaluator import Evaluator
+from drakerelax.evaluation.evaluator import Evaluator
 from drakerelax.motion import SCurve
 
 L, V, A, J = 2.6, 0.5, 0.3, 1.0  # m, m/s, m/s², m/s³

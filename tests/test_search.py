@@ -128,7 +128,7 @@ def test_keyboard_interrupt_keeps_best(small, method):
 
 
 def test_motion_law_search_keeps_ends_and_lowers_cost(small):
-    from drakerelax.evaluator import Evaluator
+    from drakerelax.evaluation.evaluator import Evaluator
 
     evaluator = Evaluator.of(small)
     base = evaluator.initial()

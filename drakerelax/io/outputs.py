@@ -1,7 +1,7 @@
 """The three output files of a result (DESIGN.md): ``summary.json``, ``trajectory.csv``
 and ``via_points.json``, each written atomically.
 
-These functions read a :class:`~drakerelax.results.Result` by its documented fields
+These functions read a :class:`~drakerelax.search.results.Result` by its documented fields
 and know nothing else of the search.
 """
 

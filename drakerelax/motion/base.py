@@ -12,8 +12,7 @@ import dataclasses
 
 import numpy as np
 
-from drakerelax._validate import positive
-from drakerelax.errors import MotionLawError
+from drakerelax.errors import MotionLawError, positive
 
 #: How far below zero the speed ṡ may dip (1/s) before a law counts as not monotone.
 _MONOTONE_TOL = 1e-12

@@ -24,8 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Trajectory
 
-from drakerelax._validate import positive
-from drakerelax.errors import MotionLawError
+from drakerelax.errors import MotionLawError, positive
 from drakerelax.motion.base import MotionLaw, check_duration
 
 _WHERE = "motion_law.s_curve"

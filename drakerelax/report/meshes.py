@@ -3,7 +3,7 @@
 
 import numpy as np
 
-from drakerelax.geometry import basis
+from drakerelax.volumes.geometry import basis
 
 
 def tube_mesh(points, radius, segments=8):

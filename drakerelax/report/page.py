@@ -2,7 +2,7 @@
 plots and a summary.
 
 :func:`write_report` writes one file that opens offline: no CDN, no server, no external
-URL. It reads a :class:`~drakerelax.results.Result` and its scenario and never re-runs
+URL. It reads a :class:`~drakerelax.search.results.Result` and its scenario and never re-runs
 the optimisation; it only recomputes forward kinematics to draw the tool paths.
 """
 
@@ -97,8 +97,6 @@ _SCRIPT = """
 
 
 def _page(result, scenario, scene, roles, plots, elapsed_s):
-    import drakerelax
-
     title = f"drakerelax report — {result.scenario.name}"
     legend = "".join(
         f'<span class="swatch" style="background:{_css_colour(colour)}"></span>{html.escape(text)}'
@@ -124,7 +122,7 @@ def _page(result, scenario, scene, roles, plots, elapsed_s):
 <body>
 <header>
 <h1>{html.escape(title)}</h1>
-<p class="meta">drakerelax {html.escape(drakerelax.__version__)}, Drake
+<p class="meta">drakerelax {html.escape(_package_version("drakerelax"))}, Drake
 {html.escape(str(drake_version))}; generated {time.strftime("%Y-%m-%d %H:%M:%S")} in
 {elapsed_s:.1f} s from the saved result (the optimisation is not re-run).</p>
 </header>

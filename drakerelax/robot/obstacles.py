@@ -14,8 +14,7 @@ from pydrake.geometry import Box, Cylinder, Sphere
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import CoulombFriction
 
-from drakerelax._validate import positive, vector3
-from drakerelax.errors import ScenarioError
+from drakerelax.errors import ScenarioError, positive, vector3
 
 #: Colour (r, g, b, a) of the obstacles in the report's scene.
 OBSTACLE_RGBA = (0.55, 0.55, 0.60, 0.55)

@@ -14,9 +14,8 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from drakerelax._validate import vector3
-from drakerelax.costs import COSTS
-from drakerelax.errors import DrakeRelaxError, ModelError, ScenarioError
+from drakerelax.errors import DrakeRelaxError, ModelError, ScenarioError, vector3
+from drakerelax.evaluation.costs import COSTS
 from drakerelax.limits import MAX_SAMPLES, MIN_JOINT_LIMIT, one_line, quote
 from drakerelax.motion import MOTION_LAW_TYPES
 from drakerelax.robot import PACKAGE_NAME, Robot, models_dir, resolve_model
@@ -405,7 +404,7 @@ class Scenario:
         volumes : list of ViaVolume
         motion_law : MotionLaw
         cost : str or callable
-            A name from :data:`~drakerelax.costs.COSTS`, or ``cost(samples) -> float``.
+            A name from :data:`~drakerelax.evaluation.costs.COSTS`, or ``cost(samples) -> float``.
         optimizer : OptimizerSpec, optional
         home : array-like, shape (nq,), optional
             Rest configuration of approach and retract moves.

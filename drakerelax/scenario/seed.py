@@ -17,8 +17,8 @@ from typing import Optional
 import numpy as np
 
 from drakerelax.errors import DrakeRelaxError, ScenarioError
-from drakerelax.evaluator import Evaluator
-from drakerelax.ik import solve_via_point
+from drakerelax.evaluation.evaluator import Evaluator
+from drakerelax.robot.ik import solve_via_point
 
 #: Random starts of the Drake multi-start (seeded: the same branches every run).
 MULTI_STARTS = 24

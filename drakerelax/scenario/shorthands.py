@@ -9,8 +9,7 @@ import math
 
 import numpy as np
 
-from drakerelax._validate import positive, unit, vector3
-from drakerelax.errors import ScenarioError
+from drakerelax.errors import ScenarioError, positive, unit, vector3
 from drakerelax.limits import MAX_VOLUMES
 from drakerelax.scenario.schema import PathEntry
 from drakerelax.volumes.truncated_cone import TruncatedConeSpec

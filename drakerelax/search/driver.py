@@ -3,7 +3,7 @@
 It builds the evaluator of a scenario, evaluates the nominal path, runs the motion-law
 search first when the scenario asks for it (case B), runs the chosen method from
 :data:`METHODS` with the shared bookkeeping of :class:`~drakerelax.search.core.Run`,
-and returns a finished :class:`~drakerelax.results.Result` -- speed envelopes included,
+and returns a finished :class:`~drakerelax.search.results.Result` -- speed envelopes included,
 computed once on the final and the initial path.
 """
 
@@ -15,13 +15,13 @@ from typing import NamedTuple
 from drakerelax.check.envelope import trajectory_envelope
 from drakerelax.check.limits import Feasibility
 from drakerelax.errors import DrakeRelaxError, StopReason
-from drakerelax.evaluator import Evaluator
-from drakerelax.results import Result, via_points_of
+from drakerelax.evaluation.evaluator import Evaluator
 from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
 from drakerelax.search.core import Run, one_blas_thread
 from drakerelax.search.global_search import global_search
 from drakerelax.search.minimax import minimax
 from drakerelax.search.motion_law import law_search
+from drakerelax.search.results import Result, via_points_of
 from drakerelax.search.rubber_band import RubberBandSettings, rubber_band
 
 

@@ -107,7 +107,7 @@ def _restarts(evaluator, start, settings, run, local, law_nodes, executor, scena
 def _restart_task(scenario_yaml, base_dir, u, law_values, local, law_nodes):
     """Worker side of one restart: rebuild the problem, run minimax from ``u``; returns
     the best parameters and law values (or None when the start is not admissible)."""
-    from drakerelax.evaluator import Evaluator
+    from drakerelax.evaluation.evaluator import Evaluator
     from drakerelax.scenario import scenario_from_yaml
 
     scenario = scenario_from_yaml(scenario_yaml, base_dir)

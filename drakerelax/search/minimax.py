@@ -50,8 +50,8 @@ import math
 import numpy as np
 from scipy.optimize import linprog, minimize
 
-from drakerelax.costs import max_joint_jerk, rms_joint_jerk
 from drakerelax.errors import DrakeRelaxError, StopReason
+from drakerelax.evaluation.costs import max_joint_jerk, rms_joint_jerk
 from drakerelax.motion import Nodes, nodes_from
 from drakerelax.scenario.schema import MinimaxSettings
 from drakerelax.search.core import Run, Stop, frees_clearance

@@ -213,7 +213,7 @@ def evaluate_placement(scenario_yaml, base_dir, max_evaluations, warm_u=None):
     nominal path, run ``minimax`` on it (from ``warm_u`` when that is admissible and
     cheaper), and return plain numbers (a dict of :class:`Placement` fields)."""
     from drakerelax.check.envelope import trajectory_envelope
-    from drakerelax.evaluator import Evaluator
+    from drakerelax.evaluation.evaluator import Evaluator
     from drakerelax.scenario import scenario_from_yaml
     from drakerelax.search.core import Run
     from drakerelax.search.driver import method_settings
@@ -283,7 +283,7 @@ def evaluate_placement(scenario_yaml, base_dir, max_evaluations, warm_u=None):
 def check_path_at(scenario_yaml, base_dir, u, duration_s):
     """Whether the path with parameters ``u`` keeps every limit under the scenario's law
     played at ``duration_s`` (worker-free; the chosen path's re-check)."""
-    from drakerelax.evaluator import Evaluator
+    from drakerelax.evaluation.evaluator import Evaluator
     from drakerelax.scenario import parse_spec, scenario_from_yaml
     from drakerelax.scenario.yaml_checks import dump_spec
 

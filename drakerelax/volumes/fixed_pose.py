@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
-from drakerelax._validate import vector3
+from drakerelax.errors import vector3
 from drakerelax.volumes.base import TOL_M, TOL_RAD, ViaVolume
 
 

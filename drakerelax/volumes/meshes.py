@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from drakerelax.geometry import basis
+from drakerelax.volumes.geometry import basis
 
 
 def shell_sector_mesh(

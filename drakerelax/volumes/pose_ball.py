@@ -6,15 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
-from drakerelax._validate import non_negative, vector3
-from drakerelax.errors import DrakeRelaxError
-from drakerelax.geometry import (
-    angle_between,
-    roll_about_z,
-    rotation_about,
-    smallest_rotation,
-    wrap_angle,
-)
+from drakerelax.errors import DrakeRelaxError, non_negative, vector3
 from drakerelax.volumes.base import (
     IK_SLACK,
     TOL_M,
@@ -24,6 +16,13 @@ from drakerelax.volumes.base import (
     axis_glyphs,
     project_disk,
     roll_outside,
+)
+from drakerelax.volumes.geometry import (
+    angle_between,
+    roll_about_z,
+    rotation_about,
+    smallest_rotation,
+    wrap_angle,
 )
 from drakerelax.volumes.meshes import sphere_mesh
 

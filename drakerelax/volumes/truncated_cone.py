@@ -6,9 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from drakerelax._validate import non_negative, positive, unit, vector3
-from drakerelax.errors import DrakeRelaxError
-from drakerelax.geometry import angle_between, cross3, roll_about_z, rotation_about
+from drakerelax.errors import DrakeRelaxError, non_negative, positive, unit, vector3
 from drakerelax.volumes.base import (
     IK_SLACK,
     TOL_M,
@@ -18,6 +16,7 @@ from drakerelax.volumes.base import (
     project_disk,
     roll_outside,
 )
+from drakerelax.volumes.geometry import angle_between, cross3, roll_about_z, rotation_about
 from drakerelax.volumes.meshes import shell_sector_mesh
 
 

@@ -43,7 +43,7 @@ def export(out_dir, format, rate_hz=None, out=None):
 
 
 def export_result(result, path, format, rate_hz=None):
-    """Export a :class:`~drakerelax.results.Result` through the very files ``save``
+    """Export a :class:`~drakerelax.search.results.Result` through the very files ``save``
     writes (rendered in memory): the same text as ``save`` then ``export``."""
     from drakerelax.io.outputs import summary, trajectory_csv
 

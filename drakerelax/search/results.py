@@ -7,9 +7,9 @@ from typing import Optional
 
 import numpy as np
 
-from drakerelax import io
 from drakerelax.errors import StopReason
-from drakerelax.geometry import angle_between
+from drakerelax.io import outputs
+from drakerelax.volumes.geometry import angle_between
 
 
 @dataclass(frozen=True)
@@ -30,9 +30,9 @@ class ViaPoint:
         return {
             "index": self.index,
             "time": float(self.time),
-            "q": io.outputs.floats(self.q),
-            "position": io.outputs.floats(self.position),
-            "quaternion_wxyz": io.outputs.floats(self.quaternion_wxyz),
+            "q": outputs.floats(self.q),
+            "position": outputs.floats(self.position),
+            "quaternion_wxyz": outputs.floats(self.quaternion_wxyz),
             "inside": bool(self.inside),
             "deviation_m": float(self.deviation_m),
             "deviation_deg": math.degrees(self.deviation_rad),
@@ -123,14 +123,14 @@ class Result:
 
     def summary(self):
         """The contents of summary.json."""
-        return io.summary(self)
+        return outputs.summary(self)
 
     def trajectory_csv(self):
-        return io.trajectory_csv(self)
+        return outputs.trajectory_csv(self)
 
     def save(self, out_dir):
         """Write summary.json, trajectory.csv and via_points.json into ``out_dir``."""
-        return io.save(self, out_dir)
+        return outputs.save(self, out_dir)
 
     def export(self, path, format="ros2", rate_hz=None):
         """Write the trajectory (the whole program when one is attached) as a robot

@@ -20,7 +20,7 @@ user's own pytest suite (and ``drakerelax check SCENARIO OUT_DIR``).
 
 The ``assert_*`` methods of the returned :class:`CheckReport` raise ``AssertionError``
 with one line per problem naming the joint, time, value and limit. The pytest plugin
-(:mod:`drakerelax.pytest_plugin`, registered through the ``pytest11`` entry point) gives
+(:mod:`drakerelax.testing.plugin`, registered through the ``pytest11`` entry point) gives
 the fixture ``drakerelax_check``, which is :func:`check_result`.
 
 This module is layer 5: it may import everything, and changes nothing.
@@ -28,15 +28,13 @@ This module is layer 5: it may import everything, and changes nothing.
 
 import csv
 import json
-import unittest
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from drakerelax.check.limits import Violation, check_limits
+from drakerelax.check.limits import check_limits
+from drakerelax.testing.report import CheckReport, Clearance, Finding, ViaPointCheck
 
 #: Relative slack on the velocity and acceleration limits for the finite differences.
 LIMIT_RTOL = 1e-3
@@ -50,180 +48,6 @@ GRID_TOL = 1e-6
 _POSITION_SLACK = 1e-9
 
 _FILES = ("summary.json", "trajectory.csv", "via_points.json")
-
-
-@dataclass
-class Finding:
-    """One problem found by the check.
-
-    ``kind`` is ``position``, ``velocity``, ``acceleration`` (joint limits on the grid),
-    ``via_point``, ``cost``, ``trajectory`` (the files disagree with each other),
-    ``file`` or ``collision``.
-    """
-
-    kind: str
-    message: str
-    joint: Optional[str] = None
-    time: Optional[float] = None
-    value: Optional[float] = None
-    limit: Optional[float] = None
-
-    def __str__(self):
-        return self.message
-
-
-@dataclass
-class ViaPointCheck:
-    """A via-point re-derived by forward kinematics of its saved q."""
-
-    index: int
-    time: float  #: s, on trajectory.csv's clock
-    q: np.ndarray
-    inside: bool
-    why: str  #: which bound it breaks, or ""
-
-
-@dataclass
-class Clearance:
-    """The smallest signed distance robot–obstacle on the grid (from :func:`clearance_hook`)."""
-
-    min_distance_m: float
-    pair: str
-    time_s: float
-    required_m: float
-
-
-@dataclass
-class CheckReport:
-    """What :func:`check_result` re-derived from a saved result.
-
-    Attributes
-    ----------
-    scenario_name : str
-    out_dir : Path
-    joint_names : list of str
-    t : ndarray, shape (N,)
-        The time column of trajectory.csv (s).
-    q, qd, qdd : ndarray, shape (N, nq)
-        Positions as saved; velocities and accelerations by finite differences.
-    segment : list of str or None
-        The ``segment`` column of a robot program.
-    via_points : list of ViaPointCheck
-    limit_violations : list of Violation
-        Joint limits broken on the grid (``kind, joint, time, value, limit``).
-    cost_name, units : str
-    reported_cost : float
-    cost : float or None
-        The re-derived cost (None when the cost cannot be re-derived).
-    cost_at : tuple (joint, time) or None
-        Where a max cost occurs.
-    clearance : Clearance or None
-    findings : list of Finding
-        Every problem (limits, via-points, cost, files, collisions).
-    notes : list of str
-        What was not checked and why.
-    """
-
-    scenario_name: str
-    out_dir: Path
-    joint_names: list
-    t: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-    segment: Optional[list]
-    via_points: list
-    limit_violations: list
-    cost_name: str
-    units: str
-    reported_cost: float
-    cost: Optional[float]
-    cost_at: Optional[tuple]
-    clearance: Optional[Clearance] = None
-    findings: list = field(default_factory=list)
-    notes: list = field(default_factory=list)
-
-    @property
-    def ok(self):
-        """No finding at all."""
-        return not self.findings
-
-    def __str__(self):
-        head = f"{self.scenario_name} ({self.out_dir}): " + (
-            "ok" if self.ok else f"{len(self.findings)} problem(s)"
-        )
-        lines = [head] + [f"  {f}" for f in self.findings] + [f"  note: {n}" for n in self.notes]
-        return "\n".join(lines)
-
-    def _fail(self, what, findings):
-        if findings:
-            lines = [f"{self.scenario_name}: {what}:"] + [f"  {f}" for f in findings[:20]]
-            if len(findings) > 20:
-                lines.append(f"  ... {len(findings) - 20} more")
-            raise AssertionError("\n".join(lines))
-
-    def assert_feasible(self):
-        """Joint position, velocity and acceleration limits hold on every row (and no
-        collision when the clearance was checked)."""
-        kinds = ("position", "velocity", "acceleration", "collision")
-        self._fail("not feasible", [f for f in self.findings if f.kind in kinds])
-
-    def assert_inside(self):
-        """Every via-point's saved q puts the tool inside its volume (forward kinematics),
-        and the trajectory passes through it."""
-        kinds = ("via_point", "trajectory")
-        self._fail("via-points not inside", [f for f in self.findings if f.kind in kinds])
-
-    def assert_cost_at_most(self, limit):
-        """The re-derived cost is at most ``limit`` (and agrees with the reported one)."""
-        findings = [f for f in self.findings if f.kind == "cost"]
-        if self.cost is None:
-            raise AssertionError(
-                f"{self.scenario_name}: cost '{self.cost_name}' cannot be re-derived"
-            )
-        if self.cost > limit:
-            joint, time = self.cost_at or ("", float("nan"))
-            where = f" ({joint} at t = {time:.3f} s)" if joint else ""
-            findings.insert(
-                0,
-                Finding(
-                    "cost",
-                    f"{self.cost_name} re-derived from trajectory.csv: {self.cost:.6g} "
-                    f"{self.units}{where} beyond limit {limit:.6g}",
-                    joint,
-                    time,
-                    self.cost,
-                    limit,
-                ),
-            )
-        self._fail("cost too high", findings)
-
-    def assert_clearance(self, min_distance=None):
-        """The robot keeps ``min_distance`` (default: the scenario's) from every obstacle.
-
-        Skips the test (``unittest.SkipTest``, which pytest reports as a skip) when the
-        clearance was not checked, saying why.
-        """
-        if self.clearance is None:
-            why = next((n for n in self.notes if n.startswith("clearance")), "clearance")
-            raise unittest.SkipTest(why)
-        c = self.clearance
-        required = c.required_m if min_distance is None else float(min_distance)
-        if c.min_distance_m < required:
-            self._fail(
-                "clearance too small",
-                [
-                    Finding(
-                        "collision",
-                        f"clearance of {c.pair} at t = {c.time_s:.3f} s: "
-                        f"{c.min_distance_m:.6g} m below limit {required:.6g} m",
-                        c.pair,
-                        c.time_s,
-                        c.min_distance_m,
-                        required,
-                    )
-                ],
-            )
 
 
 def _load_scenario(scenario):
@@ -528,50 +352,3 @@ def check_result(scenario, out_dir):
         findings=findings,
         notes=notes,
     )
-
-
-def assert_feasible(scenario, out_dir):
-    """:func:`check_result` then :meth:`CheckReport.assert_feasible`; returns the report."""
-    report = check_result(scenario, out_dir)
-    report.assert_feasible()
-    return report
-
-
-def assert_inside(scenario, out_dir):
-    """:func:`check_result` then :meth:`CheckReport.assert_inside`; returns the report."""
-    report = check_result(scenario, out_dir)
-    report.assert_inside()
-    return report
-
-
-def assert_cost_at_most(scenario, out_dir, limit):
-    """:func:`check_result` then :meth:`CheckReport.assert_cost_at_most`."""
-    report = check_result(scenario, out_dir)
-    report.assert_cost_at_most(limit)
-    return report
-
-
-def assert_clearance(scenario, out_dir, min_distance=None):
-    """:func:`check_result` then :meth:`CheckReport.assert_clearance`."""
-    report = check_result(scenario, out_dir)
-    report.assert_clearance(min_distance)
-    return report
-
-
-__all__ = [
-    "COST_RTOL",
-    "LIMIT_RTOL",
-    "CheckReport",
-    "Clearance",
-    "Finding",
-    "ViaPointCheck",
-    "Violation",
-    "assert_clearance",
-    "assert_cost_at_most",
-    "assert_feasible",
-    "assert_inside",
-    "check_result",
-    "clearance_hook",
-    "read_trajectory_csv",
-    "rederive_cost",
-]

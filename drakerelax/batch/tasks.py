@@ -20,10 +20,6 @@ Ctrl-C the pending tasks are cancelled, the finished ones are kept and summarise
 the client (and a cluster started here) is closed.
 """
 
-import base64
-import csv
-import html
-import io
 import json
 import math
 import os
@@ -32,29 +28,10 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from drakerelax.batch.summary import write_summaries
 from drakerelax.errors import DrakeRelaxError
-from drakerelax.io import recover, write_atomically, write_set
+from drakerelax.io import recover, write_set
 from drakerelax.limits import one_line
-
-#: The columns of batch.csv.
-COLUMNS = (
-    "task",
-    "source",
-    "parameter",
-    "value",
-    "status",
-    "cost",
-    "initial_cost",
-    "units",
-    "feasible",
-    "duration_s",
-    "min_duration_s",
-    "envelope_margin",
-    "evaluations",
-    "wall_time_s",
-    "task_time_s",
-    "error",
-)
 
 
 @dataclass(frozen=True)
@@ -157,8 +134,9 @@ def run_task(text, base_dir, method=None, iterations=None, time_budget_s=None):
 
 
 def _warm():
-    """Import drakerelax (and Drake) in a worker before the first task."""
-    import drakerelax  # noqa: F401
+    """Import what a task runs (Drake among it) in a worker before the first task."""
+    import drakerelax.scenario.build  # noqa: F401
+    import drakerelax.search.driver  # noqa: F401
 
     return os.getpid()
 
@@ -337,105 +315,3 @@ def _run_pending(client, pending, out, rows, method, iterations, time_budget_s, 
     except KeyboardInterrupt:
         client.cancel([f for f in futures if not f.done()])
         raise
-
-
-def batch_csv(rows):
-    """The contents of batch.csv."""
-    stream = io.StringIO()
-    writer = csv.DictWriter(stream, fieldnames=list(COLUMNS), lineterminator="\n")
-    writer.writeheader()
-    for row in rows:
-        writer.writerow({k: repr(v) if isinstance(v, float) else v for k, v in row.items()})
-    return stream.getvalue()
-
-
-def write_summaries(result):
-    """Write batch.csv and batch.html of ``result`` into its folder."""
-    write_atomically(result.out / "batch.csv", batch_csv(result.rows))
-    write_atomically(result.out / "batch.html", batch_html(result))
-
-
-def _plot_png(rows):
-    """A PNG (bytes) of cost against the swept value (or per task), or None."""
-    import matplotlib
-
-    matplotlib.use("agg", force=False)
-    from matplotlib.figure import Figure
-
-    ok = [r for r in rows if r["status"] in ("done", "skipped")]
-    if not ok:
-        return None
-    figure = Figure(figsize=(6.4, 3.6), layout="constrained")
-    axes = figure.subplots()
-    parameters = {r["parameter"] for r in ok}
-    numeric = len(parameters) == 1 and "" not in parameters and all(_number(r["value"]) for r in ok)
-    if numeric:
-        points = sorted((float(r["value"]), float(r["cost"]), bool(r["feasible"])) for r in ok)
-        x = [p[0] for p in points]
-        axes.plot(x, [p[1] for p in points], "-", color="0.6")
-        for feasible, marker in ((True, "o"), (False, "x")):
-            chosen = [p for p in points if p[2] == feasible]
-            axes.plot(
-                [p[0] for p in chosen], [p[1] for p in chosen], marker, ls="none",
-                label="feasible" if feasible else "not feasible",
-            )  # fmt: skip
-        axes.set_xlabel(parameters.pop())
-        axes.legend()
-    else:
-        axes.bar(range(len(ok)), [float(r["cost"]) for r in ok])
-        axes.set_xticks(range(len(ok)), [r["task"][:24] for r in ok], rotation=30, ha="right")
-    units = ok[0]["units"]
-    axes.set_ylabel(f"cost ({units})" if units else "cost")
-    axes.set_yscale("log" if all(float(r["cost"]) > 0 for r in ok) else "linear")
-    axes.grid(True, alpha=0.3)
-    stream = io.BytesIO()
-    figure.savefig(stream, format="png", dpi=100)
-    return stream.getvalue()
-
-
-def _number(text):
-    try:
-        return math.isfinite(float(text))
-    except (TypeError, ValueError):
-        return False
-
-
-def _cell(value):
-    if isinstance(value, float):
-        return "" if math.isnan(value) else f"{value:.6g}"
-    return html.escape(str(value))
-
-
-def batch_html(result):
-    """A self-contained page: the batch's table and its cost plot (PNG inline)."""
-    png = _plot_png(result.rows)
-    image = (
-        f'<img alt="cost against the swept parameter" src="data:image/png;base64,'
-        f'{base64.b64encode(png).decode()}">'
-        if png
-        else "<p>No finished task to plot.</p>"
-    )
-    shown = [c for c in COLUMNS if c != "source"]
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in shown)
-    body = "\n".join(
-        f'<tr class="{html.escape(r["status"]).replace(" ", "-")}">'
-        + "".join(f"<td>{_cell(r[c])}</td>" for c in shown)
-        + "</tr>"
-        for r in result.rows
-    )
-    return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>drakerelax batch</title>
-<style>
-body {{ font-family: sans-serif; margin: 1.5em; }}
-table {{ border-collapse: collapse; font-size: 0.85em; }}
-td, th {{ border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: left; }}
-tr.error td {{ background: #fdd; }} tr.not-run td {{ color: #888; }}
-</style></head><body>
-<h1>drakerelax batch</h1>
-<p>{html.escape(result.line())}</p>
-{image}
-<table><thead><tr>{head}</tr></thead><tbody>
-{body}
-</tbody></table>
-</body></html>
-"""

@@ -15,9 +15,9 @@ import numpy as np
 
 from drakerelax.check.clearance import ClearanceCheck
 from drakerelax.check.limits import Feasibility, check_limits, within_limits_many
-from drakerelax.costs import BATCHED, LARGEST_OF
 from drakerelax.errors import DrakeRelaxError
-from drakerelax.ik import solve_via_point
+from drakerelax.evaluation.costs import BATCHED, LARGEST_OF
+from drakerelax.robot.ik import solve_via_point
 from drakerelax.trajectory.builder import (
     Samples,
     build_paths,

@@ -1,0 +1,28 @@
+"""``drakerelax check``: re-derive a saved result from its files and the robot model."""
+
+from drakerelax.cli.common import SCENARIO_HELP
+from drakerelax.errors import DrakeRelaxError
+
+
+def add_parser(sub):
+    check = sub.add_parser(
+        "check",
+        help="re-derive a saved result from its files and the robot model "
+        "(limits, via-points, cost); exit 1 on any problem",
+    )
+    check.add_argument("scenario", help=SCENARIO_HELP)
+    check.add_argument("out_dir", help="folder with summary.json, trajectory.csv, via_points.json")
+    check.set_defaults(func=run)
+
+
+def run(args):
+    from drakerelax.scenario import load_scenario
+    from drakerelax.testing import check_result
+
+    scenario = load_scenario(args.scenario)
+    try:
+        report = check_result(scenario, args.out_dir)
+    except AssertionError as error:
+        raise DrakeRelaxError(str(error).splitlines()[0]) from None
+    print(report)
+    return 0 if report.ok else 1
