@@ -24,15 +24,13 @@ def run(args):
     root = Path(str(resources.files("drakerelax.models")))
     print("robots (robot.model):")
     for path in sorted((root / "robots").glob("*.urdf")):
-        print(f"  package://drakerelax/robots/{path.name}")
-        print(_wrapped("    ", _first_comment(path)))
+        print(_wrapped(f"  package://drakerelax/robots/{path.name}  ", _first_comment(path)))
         joints, frames = _joints_and_frames(path)
-        print(_wrapped("    joints: ", ", ".join(joints)))
-        print(_wrapped("    frames: ", ", ".join(frames)))
+        print(_wrapped("    joints: ", ", ".join(joints), " " * 12))
+        print(_wrapped("    frames: ", ", ".join(frames), " " * 12))
     print("scenarios (by name, or package://drakerelax/scenarios/<name>.yaml):")
     for path in sorted((root / "scenarios").glob("*.yaml")):
-        print(f"  {path.stem}")
-        print(_wrapped("    ", _first_comment(path)))
+        print(_wrapped(f"  {path.stem}  ", _first_comment(path)))
     return 0
 
 
@@ -48,13 +46,14 @@ def _joints_and_frames(path):
     return joints, frames
 
 
-def _wrapped(indent, text):
-    """``text`` after ``indent``, broken at spaces into lines of at most :data:`WIDTH`."""
-    lines, line = [], indent
+def _wrapped(head, text, indent="      "):
+    """``text`` after ``head``, broken at spaces into lines of at most :data:`WIDTH`
+    characters, the next lines indented by ``indent``."""
+    lines, line = [], head
     for word in text.split(" "):
-        if len(line) + len(word) + 1 > WIDTH and line.strip():
+        if len(line) + len(word) > WIDTH and line.strip():
             lines.append(line.rstrip())
-            line = " " * len(indent)
+            line = indent
         line += word + " "
     lines.append(line.rstrip())
     return "\n".join(lines)
