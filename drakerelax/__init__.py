@@ -57,6 +57,7 @@ _PUBLIC = {
     "METHODS": "drakerelax.search.driver",
     "optimize": "drakerelax.search.driver",
     "optimize_motion_law": "drakerelax.search.motion_law",
+    "replan": "drakerelax.search.replan",
     "PlacementResult": "drakerelax.search.placement",
     "place": "drakerelax.search.placement",
     "Result": "drakerelax.search.results",

@@ -45,3 +45,74 @@ def test_warm_lp_without_a_solution_gives_none():
     assert lp.solve() is None
     free = WarmLP(np.array([-1.0]), np.array([0.0]), np.array([np.inf]))
     assert free.solve() is None  # unbounded
+
+
+def long_lp(rng, n=120, rows=1500):
+    """A dense LP that takes the dual simplex hundreds of iterations."""
+    A = rng.normal(size=(rows, n))
+    lp = WarmLP(rng.normal(size=n), -np.full(n, 10.0), np.full(n, 10.0))
+    lp.add_rows(A, rng.uniform(0.1, 1.0, rows))
+    return lp
+
+
+def test_an_iteration_limit_stops_a_long_lp():
+    from highspy import HighsModelStatus
+
+    rng = np.random.default_rng(3)
+    n, rows = 120, 1500
+    A, b, c = rng.normal(size=(rows, n)), rng.uniform(0.1, 1.0, rows), rng.normal(size=n)
+    lp = WarmLP(c, -np.full(n, 10.0), np.full(n, 10.0), iteration_limit=10)
+    lp.add_rows(A, b)
+    assert lp.solve() is None
+    assert lp.status == HighsModelStatus.kIterationLimit
+    # The same LP unbounded by iterations is solved, to linprog's optimum.
+    full = WarmLP(c, -np.full(n, 10.0), np.full(n, 10.0))
+    full.add_rows(A, b)
+    x = full.solve()
+    ref = linprog(c, A_ub=A, b_ub=b, bounds=[(-10, 10)] * n, method="highs")
+    assert full.status == HighsModelStatus.kOptimal
+    assert abs(c @ x - ref.fun) <= 1e-7 * max(1.0, abs(ref.fun))
+
+
+def test_the_time_left_of_a_run_stops_an_lp():
+    """Inside a run whose budget is nearly spent, HiGHS stops (or does not start) and the
+    run ends by its time budget; the scipy route too (its ``maxiter`` bound as well)."""
+    import time
+
+    from highspy import HighsModelStatus
+
+    from drakerelax.errors import StopReason
+    from drakerelax.search import warm_lp
+    from drakerelax.search.core import Run
+
+    rng = np.random.default_rng(4)
+    lp = long_lp(rng, 200, 3000)
+    seen = []
+
+    def method(evaluator, start, settings, run):
+        try:
+            lp.solve()
+        finally:
+            seen.append(lp.status)
+
+    class Start:  # what Run reads of its start
+        cost = 1.0
+        feasibility = type("F", (), {"ok": True, "violations": []})()
+
+    run = Run(Start(), deadline=time.perf_counter() + 1e-3)
+    run.execute(method, None, None)
+    assert run.stopped_by is StopReason.TIME_BUDGET
+    assert seen[0] in (None, HighsModelStatus.kTimeLimit)  # None: stopped before the solve
+    # Past the deadline the scipy route raises too; with an iteration bound it stops.
+    run = Run(Start(), deadline=time.perf_counter() - 1.0)
+
+    def scipy_method(evaluator, start, settings, run):
+        warm_lp.linprog(np.ones(2), bounds=[(0, 1)] * 2, method="highs")
+
+    run.execute(scipy_method, None, None)
+    assert run.stopped_by is StopReason.TIME_BUDGET
+    A, b = rng.normal(size=(800, 80)), rng.uniform(0.1, 1.0, 800)
+    res = warm_lp.linprog(
+        rng.normal(size=80), A_ub=A, b_ub=b, bounds=[(-10, 10)] * 80, options={"maxiter": 5}
+    )
+    assert res.status == 1  # the iteration limit

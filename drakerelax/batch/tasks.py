@@ -113,7 +113,7 @@ def run_task(text, base_dir, method=None, iterations=None, time_budget_s=None):
     the three output files; returns ``{"files": {name: text}, "task_time_s"}`` or
     ``{"error": one line, "task_time_s"}``."""
     from drakerelax.io import strict_json
-    from drakerelax.io.outputs import summary, trajectory_csv, via_points_json
+    from drakerelax.io.outputs import parameters, summary, trajectory_csv, via_points_json
     from drakerelax.scenario import dump_spec, parse_spec, scenario_from_yaml
     from drakerelax.search import optimize
     from drakerelax.search.placement import with_absolute_model
@@ -126,6 +126,7 @@ def run_task(text, base_dir, method=None, iterations=None, time_budget_s=None):
             "scenario.yaml": dump_spec(with_absolute_model(parse_spec(text), base_dir)),
             "trajectory.csv": trajectory_csv(result),
             "via_points.json": via_points_json(result),
+            "parameters.json": strict_json(parameters(result)),
             "summary.json": strict_json(summary(result)),
         }
     except DrakeRelaxError as error:

@@ -37,14 +37,23 @@ def progress_bar(total, label, quiet=False):
     return update, bar.close
 
 
-def run_search(scenario, iterations, label, time_budget_s=None, method=None, quiet=False):
+def run_search(
+    scenario, iterations, label, time_budget_s=None, method=None, quiet=False, **options
+):
+    """``optimize`` with a progress bar; ``options``: its other keyword arguments
+    (``start``, a method's settings)."""
     from drakerelax.search import optimize
 
     total = iterations if iterations is not None else None
     update, close = progress_bar(total, label, quiet)
     try:
         return optimize(
-            scenario, method, iterations=iterations, time_budget_s=time_budget_s, progress=update
+            scenario,
+            method,
+            iterations=iterations,
+            time_budget_s=time_budget_s,
+            progress=update,
+            **options,
         )
     finally:
         close()

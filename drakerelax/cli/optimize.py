@@ -31,6 +31,26 @@ def add_parser(sub):
         "minimax (default: the file's)",
     )
     opt.add_argument("--time-budget", type=float, default=None, help="wall-time budget, s")
+    opt.add_argument(
+        "--start",
+        default=None,
+        metavar="RESULT_DIR",
+        help="continue from a saved result (its parameters.json), also under a changed "
+        "scenario of the same shape",
+    )
+    opt.add_argument(
+        "--strategy",
+        default=None,
+        choices=["basin_hopping", "branches", "restarts", "cma"],
+        help="global method: its strategy (default: the file's optimizer.global_search.strategy)",
+    )
+    opt.add_argument(
+        "--max-evaluations",
+        type=int,
+        default=None,
+        help="evaluation budget of the method (global: over all its local runs)",
+    )
+    opt.add_argument("--seed", type=int, default=None, help="global method: its random seed")
     opt.add_argument("--out", default="out", help="output folder (default: ./out)")
     opt.add_argument(
         "--report",
@@ -95,9 +115,24 @@ def run(args):
             "robot.home: needed for --with-approach (the rest configuration "
             "the approach starts from and the retract returns to)"
         )
-    _check_duration(scenario)
+    if args.start is None:
+        _check_duration(scenario)
+    options = {"start": args.start, "max_evaluations": args.max_evaluations}
+    if args.strategy is not None or args.seed is not None:
+        method = args.method or scenario.optimizer.method
+        if method != "global":
+            raise DrakeRelaxError(
+                "--strategy, --seed: options of the global method (--method global)"
+            )
+        options.update(strategy=args.strategy, seed=args.seed)
     result = run_search(
-        scenario, args.iterations, scenario.name, args.time_budget, args.method, args.quiet
+        scenario,
+        args.iterations,
+        scenario.name,
+        args.time_budget,
+        args.method,
+        args.quiet,
+        **options,
     )
     if args.with_approach:
         robot = scenario.robot

@@ -5,11 +5,22 @@ subcommand module (each module's ``add_parser(sub)`` adds its options and sets i
 import argparse
 import sys
 
-from drakerelax.cli import batch, check, demo, export, listing, optimize, schema, seed, show
+from drakerelax.cli import (
+    batch,
+    check,
+    demo,
+    export,
+    listing,
+    optimize,
+    replan,
+    schema,
+    seed,
+    show,
+)
 from drakerelax.limits import one_line
 
 #: The subcommands, in the order ``--help`` lists them.
-SUBCOMMANDS = (demo, optimize, batch, show, check, export, seed, listing, schema)
+SUBCOMMANDS = (demo, optimize, replan, batch, show, check, export, seed, listing, schema)
 
 
 class Parser(argparse.ArgumentParser):

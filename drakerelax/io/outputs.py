@@ -1,5 +1,6 @@
-"""The three output files of a result (DESIGN.md): ``summary.json``, ``trajectory.csv``
-and ``via_points.json``, each written atomically.
+"""The output files of a result (DESIGN.md): ``summary.json``, ``trajectory.csv``,
+``via_points.json`` and ``parameters.json`` (what a warm start continues from), written
+as one atomic set.
 
 These functions read a :class:`~drakerelax.search.results.Result` by its documented fields
 and know nothing else of the search.
@@ -50,8 +51,12 @@ def summary(result):
         out["initial_clearance"] = result.initial_clearance.as_dict()
     if result.notes:
         out["notes"] = list(result.notes)
+    if result.restoration_history:
+        out["restoration_history"] = [dict(entry) for entry in result.restoration_history]
     if result.motion_law_history:
         out["motion_law_history"] = [float(c) for c in result.motion_law_history]
+    if getattr(result.motion_law, "kind", None) == "nodes":
+        # Case B and C: the law the trajectory was built with, node by node.
         out["motion_law_nodes"] = floats(result.motion_law.values)
     if result.envelope is not None:
         e = result.envelope
@@ -125,16 +130,45 @@ def via_points_json(result):
     return strict_json([p.as_dict() for p in result.via_points])
 
 
+def parameters(result):
+    """The contents of parameters.json, as a dict: each volume's parameters and IK
+    solution, and the motion law (its node values when it is a ``nodes`` law), so that
+    :mod:`drakerelax.search.warm_start` can continue the result."""
+    law = result.motion_law
+    described = None
+    if law is not None:
+        described = {"kind": law.kind, "duration": float(law.duration)}
+        if law.kind == "nodes":
+            described["values"] = floats(law.values)
+    volumes = result.scenario.volumes
+    return {
+        "scenario": result.scenario.name,
+        "cost": float(result.cost),
+        "volumes": [
+            {
+                "index": p.index,
+                "kind": volume.kind,
+                "parameter_names": list(volume.parameter_names),
+                "u": floats(p.u),
+                "q": floats(p.q),
+            }
+            for p, volume in zip(result.via_points, volumes)
+        ],
+        "motion_law": described,
+    }
+
+
 def save(result, out_dir):
-    """Write summary.json, trajectory.csv and via_points.json into ``out_dir``, as one
-    set: after any interruption the folder holds all three old files or all three new
-    ones (:func:`drakerelax.io.files.write_set`)."""
+    """Write summary.json, trajectory.csv, via_points.json and parameters.json into
+    ``out_dir``, as one set: after any interruption the folder holds all the old files
+    or all the new ones (:func:`drakerelax.io.files.write_set`)."""
     out_dir = Path(out_dir)
     write_set(
         out_dir,
         {
             "trajectory.csv": trajectory_csv(result),
             "via_points.json": via_points_json(result),
+            "parameters.json": strict_json(parameters(result)),
             "summary.json": strict_json(summary(result)),
         },
     )

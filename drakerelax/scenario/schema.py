@@ -135,11 +135,19 @@ class GlobalSettings:
     """``optimizer.global_search``: the ``global`` method, a global layer over ``minimax``
     (whose settings, ``optimizer.minimax``, it uses for each local run)."""
 
-    strategy: str = "restarts"  #: "restarts" (multi-start minimax) or "cma" (CMA-ES)
+    #: "basin_hopping" (perturb the best, minimax, polish), "branches" (every IK branch),
+    #: "restarts" (multi-start minimax) or "cma" (CMA-ES)
+    strategy: str = "restarts"
     restarts: int = 3  #: random starts besides the nominal one
     shrink: float = 0.5  #: random starts: the parameter sets scaled by this about u = 0
-    seed: int = 0  #: random starts and CMA-ES are seeded: runs are reproducible
+    seed: int = 0  #: random starts, hops and CMA-ES are seeded: runs are reproducible
     max_evaluations: int = 16000  #: over all local runs
+    redraws: int = 4  #: a start that breaks a limit is redrawn (closer in) this often
+    hop_min: float = 0.05  #: basin hopping: perturbation, in fractions of each range ...
+    hop_max: float = 0.25  #: ... drawn per hop between hop_min and hop_max
+    hop_evaluations: int = 1500  #: basin hopping: evaluations of one hop's minimax at most
+    hop_batch: int = 0  #: basin hopping: hops per round on an executor (0: 1, or 4 with one)
+    max_branches: int = 8  #: branches: IK branches optimised at most
     cma_sigma: float = 0.25  #: CMA-ES initial step, in fractions of each range
     cma_population: int = 0  #: CMA-ES population (0: its default, 4 + 3 ln n)
     polish: bool = True  #: CMA-ES: finish with one minimax run from its best point

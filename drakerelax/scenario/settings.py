@@ -11,10 +11,18 @@ from drakerelax.limits import MAX_LAW_NODES
 #: coordinate's own step when its moves stopped paying.
 STEP_RULES = ("sweep", "per_coordinate")
 #: Strategies of the ``global`` method.
-GLOBAL_STRATEGIES = ("restarts", "cma")
+GLOBAL_STRATEGIES = ("basin_hopping", "branches", "restarts", "cma")
 
 #: Settings that may be zero; every other number of minimax/global must be positive.
-_MAY_BE_ZERO = {"restarts", "seed", "cma_population", "iterations", "recoveries"}
+_MAY_BE_ZERO = {
+    "restarts",
+    "seed",
+    "cma_population",
+    "iterations",
+    "recoveries",
+    "redraws",
+    "hop_batch",
+}
 
 
 def _check_positive_fields(settings, where):
@@ -66,3 +74,7 @@ def check_optimizer(o):
             )
         if not 0 < g.shrink <= 1:
             raise ScenarioError("optimizer.global_search.shrink: must be in (0, 1]")
+        if not 0 < g.hop_min <= g.hop_max <= 1:
+            raise ScenarioError(
+                "optimizer.global_search.hop_min, hop_max: need 0 < hop_min ≤ hop_max ≤ 1"
+            )

@@ -7,8 +7,18 @@ It offers candidates to ``run`` (which keeps the best admissible one), calls
 iteration (a sweep, an SLP step ...), and raises :class:`Stop` to end early. Whatever
 ends the run -- its own criterion, a :class:`Stop`, ``StopIteration`` from the
 callback, or Ctrl-C -- ``run.best`` and ``run.history`` hold the best path found.
+
+``run.history`` is the best *feasible* cost after each iteration, so it never rises. A
+start that breaks a limit or the clearance first goes through a restoration phase: its
+iterations are recorded apart, in ``run.restoration_history``, with the violation
+measure (:func:`violation_measure`), until a feasible path is found.
+
+The deadline of the run in progress is also kept in a context variable
+(:func:`time_left`), so that a solver deep inside a method (an LP) is bounded by the
+time left without every call passing it down.
 """
 
+import contextvars
 import time
 
 from threadpoolctl import threadpool_limits
@@ -46,6 +56,30 @@ def frees_clearance(candidate, than):
     return float(b.min()) < 0.0 and float(c.min()) > float(b.min()) + CLEARANCE_GAIN_M
 
 
+def violation_measure(evaluation):
+    """How far an evaluation is from feasible: the largest relative excess over its
+    violations (joint limits: beyond the bound in fractions of it; a collision: the
+    clearance missing, in fractions of the margin); 0 when it is feasible."""
+    worst = 0.0
+    for v in evaluation.feasibility.violations:
+        if v.kind == "collision":
+            excess = (v.limit - v.value) / max(abs(v.limit), 1e-9)
+        else:
+            excess = (abs(v.value) - abs(v.limit)) / max(abs(v.limit), 1e-9)
+        worst = max(worst, float(excess))
+    return worst
+
+
+#: ``time.perf_counter()`` value at which the run in progress stops (None: no budget).
+_deadline = contextvars.ContextVar("drakerelax_deadline", default=None)
+
+
+def time_left():
+    """Seconds left before the deadline of the run in progress (None without one)."""
+    deadline = _deadline.get()
+    return None if deadline is None else deadline - time.perf_counter()
+
+
 class Stop(Exception):
     """Raised inside a search to end it; carries the :class:`StopReason`."""
 
@@ -75,8 +109,16 @@ class Run:
     Attributes
     ----------
     best : Evaluation
+        The best path so far: feasible as soon as any feasible path was offered.
     history : list of float
-        Cost after each iteration, first the start's.
+        The best feasible cost after each iteration, first the start's (when the start is
+        feasible; else from the first iteration that found a feasible path).
+    restoration_history : list of dict
+        An infeasible start's iterations before a feasible path was found:
+        ``{"cost", "violation"}`` of the best path after each (the start's first).
+    costs : list of float
+        The best cost after each iteration, feasible or not, the start's first (what a
+        method's own stopping tests read).
     stopped_by : StopReason
     notes : list of str
     """
@@ -85,7 +127,10 @@ class Run:
         self, start, deadline=None, require_feasible=True, on_iteration=None, on_evaluation=None
     ):
         self.best = start
-        self.history = [start.cost]
+        self.history = []
+        self.restoration_history = []
+        self.costs = []
+        self._record(start)
         self.deadline = deadline
         self.require_feasible = require_feasible
         self._limits_kept = all(v.kind == "collision" for v in start.feasibility.violations)
@@ -124,6 +169,11 @@ class Run:
             self.on_evaluation()
         if not self.admissible(candidate):
             return False
+        if candidate.feasibility.ok != self.best.feasibility.ok:
+            # A feasible path beats an infeasible one, whatever the costs.
+            if candidate.feasibility.ok:
+                self.best = candidate
+            return candidate.feasibility.ok
         if frees_clearance(candidate, self.best):
             self.best = candidate  # less collision: better, whatever the cost
             return True
@@ -132,9 +182,18 @@ class Run:
             return True
         return False
 
+    def _record(self, best):
+        self.costs.append(best.cost)
+        if best.feasibility.ok:
+            self.history.append(best.cost)
+        else:
+            self.restoration_history.append(
+                {"cost": float(best.cost), "violation": violation_measure(best)}
+            )
+
     def end_iteration(self):
         """Record the best cost of this iteration; progress and callback."""
-        self.history.append(self.best.cost)
+        self._record(self.best)
         if self.on_iteration:
             try:
                 self.on_iteration(self)
@@ -143,14 +202,17 @@ class Run:
 
     @property
     def iterations(self):
-        return len(self.history) - 1
+        return len(self.costs) - 1
 
     def execute(self, method, evaluator, settings):
         """Run ``method`` and record why it stopped; the best so far on every stop."""
+        token = _deadline.set(self.deadline)
         try:
             method(evaluator, self.best, settings, self)
         except Stop as stop:
             self.stopped_by = stop.reason
         except KeyboardInterrupt:
             self.stopped_by = StopReason.INTERRUPTED
+        finally:
+            _deadline.reset(token)
         return self.best, self.history

@@ -23,6 +23,7 @@ from drakerelax.search.minimax import minimax
 from drakerelax.search.motion_law import law_search
 from drakerelax.search.results import Result, via_points_of
 from drakerelax.search.rubber_band import RubberBandSettings, rubber_band
+from drakerelax.search.warm_start import evaluate_start, start_law, start_point
 
 
 class Method(NamedTuple):
@@ -80,6 +81,7 @@ def optimize(
     callback=None,
     progress=None,
     executor=None,
+    start=None,
     **settings,
 ):
     """Relax the path of a scenario.
@@ -101,6 +103,12 @@ def optimize(
         ``progress(iterations_done, cost)``, for progress bars.
     executor : concurrent.futures.Executor, optional
         Where the ``global`` method runs its independent restarts (sequential without).
+    start : Result or str or Path, optional
+        Continue from this result (or result folder, its ``parameters.json``) instead
+        of the nominal path: its parameters projected into the scenario's volumes, its
+        IK solutions as warm starts, its law's nodes when the scenario optimises the law
+        (:mod:`drakerelax.search.warm_start`). The scenario may differ from the result's
+        (moved volumes, other tolerances, another duration) but not in shape.
     **settings
         Override the method's settings (the fields of its settings dataclass: e.g.
         ``initial_step``, ``repeat_moves`` for ``rubber_band``, ``max_evaluations`` for
@@ -150,7 +158,15 @@ def optimize(
     deadline = started + budget if budget else None
 
     evaluator = Evaluator.of(scenario)
-    initial = evaluator.initial()
+    notes = []
+    if start is None:
+        initial = evaluator.initial()
+    else:
+        point = start_point(start)
+        law_nodes = law_spec.nodes if law_spec is not None else 0
+        law = start_law(point, law_nodes, scenario.motion_law.duration)
+        initial = evaluate_start(evaluator, point, law)
+        notes.append(f"warm start from {point.source}: cost {initial.cost:.6g} here")
     initial_law = evaluator.motion_law  # an s_curve law is bound to the nominal path now
     law_history = None
     law_interrupted = False
@@ -176,6 +192,7 @@ def optimize(
             callback(record(run))
 
     run = Run(initial, deadline, initial.feasibility.ok, on_iteration)
+    run.notes.extend(notes)
     if law_interrupted:
         run.stopped_by = StopReason.INTERRUPTED
     else:
@@ -211,9 +228,10 @@ def _result(
         method=method,
         cost_name=scenario.cost_name,
         units=scenario.units,
-        initial_cost=run.history[0],
+        initial_cost=initial.cost,
         cost=best.cost,
         history=list(run.history),
+        restoration_history=list(run.restoration_history),
         iterations=run.iterations,
         evaluations=evaluator.evaluations,
         wall_time_s=wall_time_s,

@@ -1,25 +1,28 @@
-"""``global``: a global layer over ``minimax`` -- multi-start, or CMA-ES -- with a budget.
+"""``global``: a global layer over ``minimax``, with an evaluation and a time budget.
 
 ``minimax`` is local: it follows the linearised jerk downhill from its start. The global
-layer gives it other starts and keeps the best verified result:
+layer gives it other starts and keeps the best verified result
+(``optimizer.global_search.strategy``):
 
+* ``basin_hopping``: perturb the best path by 5-25 % of each range, ``minimax`` from
+  there, polish each new best (:mod:`~drakerelax.search.basin_hopping`).
+* ``branches``: every IK branch at via-point 0 whose nominal chain is feasible, each
+  optimised (:mod:`~drakerelax.search.branches`).
 * ``restarts`` (default): ``minimax`` from the nominal path, then from ``restarts``
   random paths, each volume's parameters drawn uniformly from its parameter set scaled
-  by ``shrink`` about u = 0 (kept near the nominal, where IK chains reliably) and
-  projected onto it. The draws come from one seeded generator, so a run is
-  reproducible. A start whose IK fails, or that breaks a joint limit when the nominal
-  path keeps them, is skipped (and counted in the notes).
+  by ``shrink`` about u = 0 and projected onto it. A draw whose IK fails, or that breaks
+  a limit the nominal path keeps, is redrawn at half the distance from the nominal
+  path (up to ``redraws`` times); the notes count the redraws.
 * ``cma``: CMA-ES (the ``cma`` package) over the same scaled coordinates, started at the
   nominal path with step ``cma_sigma``; an unreachable or limit-breaking candidate
   scores a penalty above any admissible cost. With ``polish`` the best point found is
   finished by one ``minimax`` run.
 
 Every local run shares the time budget and the stops of the whole run; each counts as
-one iteration of the history. The restarts are independent: given a
+one iteration of the history. The draws come from one seeded generator, so a run is
+reproducible. The local runs of a round are independent and run on a
 ``concurrent.futures``-style ``executor`` (a ``ProcessPoolExecutor``, or a Dask
-``Client``), they run there, each task rebuilding the scenario from its YAML in the
-worker (Drake objects do not pickle) and returning its parameters, which the caller
-re-evaluates once, so the verified result is computed here.
+``Client``) when one is given (:mod:`~drakerelax.search.starts`).
 """
 
 import functools
@@ -27,11 +30,13 @@ import functools
 import numpy as np
 
 from drakerelax.errors import DrakeRelaxError, StopReason
-from drakerelax.motion import Nodes
 from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
-from drakerelax.search.core import Run, Stop, one_blas_thread
-from drakerelax.search.minimax import minimax
+from drakerelax.search.basin_hopping import basin_hopping
+from drakerelax.search.branches import branches
+from drakerelax.search.core import Run, Stop
 from drakerelax.search.parameter_sets import StepSpace
+from drakerelax.search.starts import LocalStart, admit_or_redraw, budgeted, local_run, run_starts
+from drakerelax.search.warm_start import StartPoint
 
 
 def random_starts(volumes, count, shrink, seed):
@@ -44,116 +49,49 @@ def random_starts(volumes, count, shrink, seed):
     return starts
 
 
-def _local(evaluator, start, local, law_nodes, run):
-    """One ``minimax`` run from ``start`` under the whole run's deadline; its best."""
-    sub = Run(start, run.deadline, run.require_feasible)
-    sub.execute(functools.partial(minimax, law_nodes=law_nodes), evaluator, local)
-    if sub.stopped_by in (StopReason.TIME_BUDGET, StopReason.INTERRUPTED):
-        run.offer(sub.best)
-        raise Stop(sub.stopped_by)
-    return sub.best
-
-
-def _budgeted(local, settings, evaluator, first_evaluation, runs):
-    """The local settings of one of ``runs`` local runs: an equal share of the global
-    evaluation budget (so a run's result does not depend on the runs before it, and
-    sequential and parallel restarts agree), and no more than what is left."""
-    left = settings.max_evaluations - (evaluator.evaluations - first_evaluation)
-    if left <= 0:
-        raise Stop(StopReason.EVALUATIONS)
-    share = min(local.max_evaluations, settings.max_evaluations // runs, left)
-    return MinimaxSettings(**{**vars(local), "max_evaluations": share})
-
-
 def _restarts(evaluator, start, settings, run, local, law_nodes, executor, scenario):
     first = evaluator.evaluations
     initial_law = evaluator.motion_law
-    starts = random_starts(evaluator.volumes, settings.restarts, settings.shrink, settings.seed)
-    runs = len(starts) + 1
-    if executor is not None and starts:
-        if scenario is not None and scenario.spec is not None:
-            share = _budgeted(local, settings, evaluator, first, runs)
-            return _restarts_on(executor, evaluator, start, run, share, law_nodes, starts, scenario)
-        run.notes.append(
-            "global: restarts ran in this process: a scenario built in Python "
-            "cannot be rebuilt in a worker"
-        )
-    skipped = 0
-    for u in [None] + starts:
-        evaluator.motion_law = initial_law
-        if u is None:
-            origin = start
-        else:
-            try:
-                origin = evaluator.evaluate(u)
-            except DrakeRelaxError:
-                skipped += 1
-                continue
-            if run.require_feasible and not origin.feasibility.ok:
-                skipped += 1
-                continue
-        share = _budgeted(local, settings, evaluator, first, runs)
-        best = _local(evaluator, origin, share, law_nodes, run)
-        run.offer(best)
-        run.end_iteration()
-    if skipped:
-        run.notes.append(
-            f"global: {skipped} of {len(starts)} random starts skipped "
-            "(unreachable, or breaking a joint limit)"
-        )
-
-
-@one_blas_thread
-def _restart_task(scenario_yaml, base_dir, u, law_values, local, law_nodes):
-    """Worker side of one restart: rebuild the problem, run minimax from ``u``; returns
-    the best parameters and law values (or None when the start is not admissible)."""
-    from drakerelax.evaluation.evaluator import Evaluator
-    from drakerelax.scenario import scenario_from_yaml
-
-    scenario = scenario_from_yaml(scenario_yaml, base_dir)
-    evaluator = Evaluator.of(scenario)
-    if law_values is not None:
-        evaluator.motion_law = Nodes(scenario.motion_law.duration, law_values)
-    nominal = evaluator.initial()
-    try:
-        origin = evaluator.evaluate(u)
-    except DrakeRelaxError:
-        return None
-    if nominal.feasibility.ok and not origin.feasibility.ok:
-        return None
-    best, _ = minimax(evaluator, origin, local, law_nodes=law_nodes)
-    law = best.trajectory.motion_law
-    return [np.array(v) for v in best.u], (law.values if law_nodes else None)
-
-
-def _restarts_on(executor, evaluator, start, run, local, law_nodes, starts, scenario):
-    from drakerelax.scenario import dump_spec
-
-    run.offer(_local(evaluator, start, local, law_nodes, run))
+    draws = random_starts(
+        evaluator.volumes,
+        settings.restarts * (settings.redraws + 1),
+        settings.shrink,
+        settings.seed,
+    )
+    runs = settings.restarts + 1
+    share = budgeted(
+        local, settings.max_evaluations, evaluator, first, settings.max_evaluations // runs
+    )
+    run.offer(local_run(evaluator, start, share, law_nodes, run))
     run.end_iteration()
-    initial_law = evaluator.motion_law
-    law_values = initial_law.values if isinstance(initial_law, Nodes) else None
-    text = dump_spec(scenario.spec)
-    futures = [
-        executor.submit(
-            _restart_task, text, str(scenario.base_dir), u, law_values, local, law_nodes
+    evaluator.motion_law = initial_law  # every restart starts from the initial law
+    starts, redrawn, dropped = [], 0, 0
+    for r in range(settings.restarts):
+
+        def draw(k, r=r):
+            # The k-th redraw of restart r: drawn closer to the nominal path each time.
+            u = draws[r * (settings.redraws + 1) + k]
+            point = StartPoint(u=[x / 2**k for x in u], q=None, law_values=None, source="")
+            return LocalStart(point)
+
+        chosen, origin, used = admit_or_redraw(
+            evaluator, draw, settings.redraws, run.require_feasible
         )
-        for u in starts
-    ]
-    for future in futures:
-        outcome = future.result()
-        run.check_time()
-        if outcome is None:
-            continue
-        u, values = outcome
-        if values is not None:
-            evaluator.motion_law = Nodes(initial_law.duration, values)
-        try:
-            run.offer(evaluator.evaluate(u))  # verified here, not trusted from the worker
-        except DrakeRelaxError:
-            pass
-        evaluator.motion_law = initial_law
-        run.end_iteration()
+        redrawn += used
+        if origin is None:
+            dropped += 1
+        else:
+            starts.append((chosen, origin))
+    if redrawn or dropped:
+        run.notes.append(
+            f"global (restarts): {redrawn} random starts redrawn closer to the nominal path "
+            f"(unreachable, or breaking a limit); {dropped} of {settings.restarts} dropped "
+            "after every redraw"
+        )
+    share = budgeted(
+        local, settings.max_evaluations, evaluator, first, settings.max_evaluations // runs
+    )
+    run_starts(evaluator, run, starts, share, law_nodes, executor, scenario)
 
 
 def _cma(evaluator, start, settings, run, local, law_nodes):
@@ -192,9 +130,20 @@ def _cma(evaluator, start, settings, run, local, law_nodes):
         es.tell(points, scores)
         run.end_iteration()
     if settings.polish:
-        share = _budgeted(local, settings, evaluator, first, 1)
-        run.offer(_local(evaluator, run.best, share, law_nodes, run))
+        share = budgeted(
+            local, settings.max_evaluations, evaluator, first, settings.max_evaluations
+        )
+        run.offer(local_run(evaluator, run.best, share, law_nodes, run))
         run.end_iteration()
+
+
+#: The strategies with local runs from starts (``cma`` is its own loop).
+STRATEGIES = {
+    "basin_hopping": basin_hopping,
+    "branches": branches,
+    "restarts": _restarts,
+    "cma": None,
+}
 
 
 def global_search(
@@ -232,6 +181,11 @@ def global_search(
             global_search, law_nodes=law_nodes, local=local, executor=executor, scenario=scenario
         )
         return run.execute(method, evaluator, settings)
+    if settings.strategy not in STRATEGIES:
+        raise DrakeRelaxError(
+            f"optimizer.global_search.strategy: unknown strategy '{settings.strategy}' "
+            f"(known: {', '.join(STRATEGIES)})"
+        )
     if settings.strategy == "cma":
         if law_nodes:
             raise DrakeRelaxError(
@@ -240,6 +194,8 @@ def global_search(
             )
         _cma(evaluator, start, settings, run, local, law_nodes)
     else:
-        _restarts(evaluator, start, settings, run, local, law_nodes, executor, scenario)
+        STRATEGIES[settings.strategy](
+            evaluator, start, settings, run, local, law_nodes, executor, scenario
+        )
     evaluator.motion_law = run.best.trajectory.motion_law
     return run.best, run.history

@@ -48,7 +48,7 @@ import functools
 import math
 
 import numpy as np
-from scipy.optimize import linprog, minimize
+from scipy.optimize import minimize
 
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.evaluation.costs import max_joint_jerk, rms_joint_jerk
@@ -56,7 +56,7 @@ from drakerelax.motion import Nodes, nodes_from
 from drakerelax.scenario.schema import MinimaxSettings
 from drakerelax.search.core import Run, Stop, frees_clearance
 from drakerelax.search.parameter_sets import StepSpace
-from drakerelax.search.warm_lp import WarmLP
+from drakerelax.search.warm_lp import WarmLP, linprog
 
 
 def _limit_rows(evaluation, robot, fraction):
@@ -191,6 +191,7 @@ class _Minimax:
             chunk = self.evaluator.chunk
             for first in range(0, len(path), chunk):
                 part = path[first : first + chunk]
+                self.run.check_time()  # a budget ends within a chunk of the Jacobian
                 evaluated = self.evaluator.evaluate_many(
                     [u for _, u in part], base=base, return_exceptions=True
                 )
@@ -413,8 +414,8 @@ class _Minimax:
                 recoveries -= 1
                 self.fd_step *= settings.recovery_fd_factor
                 delta, model, self.rows = settings.trust_region, None, None
-                window_start = len(run.history)
-            w, history = settings.gain_window, run.history
+                window_start = len(run.costs)
+            w, history = settings.gain_window, run.costs
             colliding = current.clearance is not None and current.clearance.min() < 0
             if colliding:
                 window_start = len(history)  # restoring clearance: the cost may rise

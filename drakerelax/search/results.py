@@ -77,7 +77,7 @@ class Result:
     units: str
     initial_cost: float
     cost: float
-    history: list  #: cost after each iteration, first the initial cost
+    history: list  #: best feasible cost after each iteration (first the initial cost)
     iterations: int
     evaluations: int
     wall_time_s: float
@@ -107,6 +107,9 @@ class Result:
     initial_clearance: object = None
     #: What the search says of how it ran (e.g. a smooth model for a non-max cost).
     notes: list = field(default_factory=list)
+    #: An infeasible start's restoration phase: ``{"cost", "violation"}`` of the best
+    #: path after each iteration before a feasible one was found (``history`` follows).
+    restoration_history: list = field(default_factory=list)
 
     @property
     def reduction(self):
@@ -129,7 +132,8 @@ class Result:
         return outputs.trajectory_csv(self)
 
     def save(self, out_dir):
-        """Write summary.json, trajectory.csv and via_points.json into ``out_dir``."""
+        """Write summary.json, trajectory.csv, via_points.json and parameters.json into
+        ``out_dir``."""
         return outputs.save(self, out_dir)
 
     def export(self, path, format="ros2", rate_hz=None):

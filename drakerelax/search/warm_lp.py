@@ -10,10 +10,47 @@ basis needs a few pivots instead (benchmarks/bench_search.py).
 
 ``highspy._Highs`` is the solver class without highspy's callback layer, whose set-up
 prints HiGHS's banner on standard output before any option can be set.
+
+Every solve is bounded: by the time left of the run in progress
+(:func:`drakerelax.search.core.time_left`; HiGHS stops there and :class:`Stop` ends the
+run) and by :data:`ITERATION_LIMIT` simplex iterations (the LP counts as unsolved).
+Warm-started, HiGHS once sat 17 minutes in one LP past a 360 s budget.
 """
 
 import numpy as np
+import scipy.optimize
 from highspy import HighsModelStatus, _Highs
+
+from drakerelax.errors import StopReason
+from drakerelax.search.core import Stop, time_left
+
+#: Simplex iterations of one solve at most: the SLP's LPs (≈ 1,700 rows, 64 columns)
+#: take hundreds; one that needs more is degenerate or cycling, not worth the wait.
+ITERATION_LIMIT = 50_000
+
+
+def _time_limit():
+    """Seconds an LP solve may take now (inf without a budget); Stop when none is left."""
+    left = time_left()
+    if left is None:
+        return np.inf
+    if left <= 0:
+        raise Stop(StopReason.TIME_BUDGET)
+    return left
+
+
+def linprog(c, **kwargs):
+    """``scipy.optimize.linprog`` (HiGHS) within the time left and
+    :data:`ITERATION_LIMIT`; a solve stopped by the time budget raises :class:`Stop`."""
+    options = dict(kwargs.pop("options", None) or {})
+    limit = _time_limit()
+    if np.isfinite(limit):
+        options["time_limit"] = limit
+    options.setdefault("maxiter", ITERATION_LIMIT)
+    res = scipy.optimize.linprog(c, options=options, **kwargs)
+    if res.status == 1 and time_left() is not None and time_left() <= 0:
+        raise Stop(StopReason.TIME_BUDGET)
+    return res
 
 
 class WarmLP:
@@ -24,9 +61,16 @@ class WarmLP:
     c : array-like, shape (n,)
     lo, hi : array-like, shape (n,)
         Column bounds (±inf where free).
+    iteration_limit : int
+        Simplex iterations of one solve at most.
+
+    Attributes
+    ----------
+    status : HighsModelStatus or None
+        Of the last solve (``kIterationLimit``, ``kTimeLimit`` when it was stopped).
     """
 
-    def __init__(self, c, lo, hi):
+    def __init__(self, c, lo, hi, iteration_limit=ITERATION_LIMIT):
         self._highs = _Highs()
         # Before anything else: with output on, HiGHS logs its header and every solve.
         self._highs.setOptionValue("output_flag", False)
@@ -34,6 +78,8 @@ class WarmLP:
         # Presolve costs more than it removes from these small dense LPs (64 columns):
         # off, the cold solves of case A took half the time (0.75 s against 1.59 s).
         self._highs.setOptionValue("presolve", "off")
+        self._highs.setOptionValue("simplex_iteration_limit", int(iteration_limit))
+        self.status = None
         self.n = len(c)
         self._columns = np.arange(self.n, dtype=np.int32)
         self._highs.addVars(self.n, np.asarray(lo, float), np.asarray(hi, float))
@@ -66,8 +112,19 @@ class WarmLP:
         )
 
     def solve(self):
-        """The optimal x, or None when HiGHS finds none (infeasible, unbounded, failed)."""
+        """The optimal x, or None when HiGHS finds none (infeasible, unbounded, failed,
+        or stopped by the iteration limit).
+
+        Raises
+        ------
+        Stop
+            When the run's time budget ends before or during the solve.
+        """
+        self._highs.setOptionValue("time_limit", float(_time_limit()))
         self._highs.run()
-        if self._highs.getModelStatus() != HighsModelStatus.kOptimal:
+        self.status = self._highs.getModelStatus()
+        if self.status == HighsModelStatus.kTimeLimit:
+            raise Stop(StopReason.TIME_BUDGET)
+        if self.status != HighsModelStatus.kOptimal:
             return None
         return np.array(self._highs.getSolution().col_value)
