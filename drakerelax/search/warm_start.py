@@ -58,11 +58,13 @@ def start_point(source):
 
 
 def _from_folder(folder):
+    if not folder.exists():
+        raise DrakeRelaxError(f"start: {folder}: no such result folder")
     path = folder / PARAMETERS_FILE if folder.is_dir() else folder
     if not path.is_file():
         raise DrakeRelaxError(
-            f"start: {path} not found (a result folder written by drakerelax 0.3 or later "
-            "holds parameters.json)"
+            f"start: {path} not found (saved results hold it since warm starts exist; "
+            "save the result again to continue it)"
         )
     try:
         data = json.loads(path.read_text())
