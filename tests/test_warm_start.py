@@ -5,11 +5,11 @@ import json
 
 import numpy as np
 import pytest
+from small_case import small_carm_yaml
 
 import drakerelax as dr
 from drakerelax.scenario import scenario_from_yaml
 from drakerelax.search.core import Run
-from small_case import small_carm_yaml
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +32,9 @@ def test_a_saved_result_continues_where_it_stopped(saved):
     # The warm start rebuilds the saved path: its trajectory is the CSV's.
     q0 = warm.initial_trajectory.sample(scenario.sample_rate_hz).q
     np.testing.assert_allclose(q0, csv_q(out), atol=1e-9)
-    assert warm.initial_cost == pytest.approx(json.loads((out / "summary.json").read_text())["cost"])
+    assert warm.initial_cost == pytest.approx(
+        json.loads((out / "summary.json").read_text())["cost"]
+    )
     assert warm.cost <= warm.initial_cost
     assert any("warm start" in note for note in warm.notes)
 
@@ -45,7 +47,9 @@ def test_a_changed_scenario_gets_the_parameters_projected_into_its_volumes(saved
     # By FK, each via-point of the projected start lies in its changed (smaller) volume.
     for volume, point in zip(changed.volumes, warm.initial_via_points):
         assert volume.contains(changed.robot.tool_pose(point.q))
-    saved_u = [np.array(v["u"]) for v in json.loads((out / "parameters.json").read_text())["volumes"]]
+    saved_u = [
+        np.array(v["u"]) for v in json.loads((out / "parameters.json").read_text())["volumes"]
+    ]
     assert any(np.max(np.abs(u[1:3])) > np.radians(1.5) for u in saved_u)  # some were clipped
     assert warm.feasible and warm.cost <= warm.initial_cost
 

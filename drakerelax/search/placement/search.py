@@ -21,6 +21,7 @@ from drakerelax.search.placement.poses import (
 from drakerelax.search.placement.refine import refine
 from drakerelax.search.placement.result import PlacementResult
 from drakerelax.search.placement.screen import check_path_at
+from drakerelax.search.warm_start import StartPoint
 
 
 def place(scenario, *, executor=None, objective=None, samples=None, seed=None, progress=None):
@@ -117,12 +118,21 @@ def place(scenario, *, executor=None, objective=None, samples=None, seed=None, p
                 duration = round(duration + DURATION_STEP, 10)
         chosen = placed_spec(spec, best.position, best.yaw_deg, duration)
         final = scenario_from_yaml(dump_spec(chosen), base_dir)
+        # The chosen pose's searched path continues (a warm start), not a cold rerun.
+        searched = StartPoint(
+            u=[np.asarray(v, float) for v in best.u],
+            q=None,
+            law_values=None,
+            source=f"placement {best.index}",
+        )
         result = optimize(
-            final, executor=None if isinstance(executor, SequentialExecutor) else executor
+            final,
+            executor=None if isinstance(executor, SequentialExecutor) else executor,
+            start=searched,
         )
         if not result.feasible:
             notes.append(
-                f"placement: the cold optimisation of the chosen scenario at T = {duration:g} s "
+                f"placement: the optimisation of the chosen scenario at T = {duration:g} s "
                 f"is not feasible ({len(result.feasibility.violations)} violations), while the "
                 "searched path is"
             )
