@@ -16,6 +16,7 @@ import importlib
 import importlib.abc
 import importlib.util
 import sys
+from pathlib import Path
 
 __version__ = "0.1.0"
 
@@ -95,13 +96,26 @@ _MOVED = {
 }
 
 
+#: The bundled models of a source checkout that is run without being installed
+#: (``python -m pytest`` or ``python -m drakerelax`` in the repository): the top-level
+#: ``models/`` folder, which an install puts in place as the package ``drakerelax.models``.
+_CHECKOUT_MODELS = Path(__file__).resolve().parents[1] / "models"
+
+
 class _MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
     """Finds an old module path of :data:`_MOVED` and answers with the module it became
-    (the same object, so ``drakerelax.ik is drakerelax.robot.ik``)."""
+    (the same object, so ``drakerelax.ik is drakerelax.robot.ik``); and, last of all the
+    finders, ``drakerelax.models`` in a source checkout (:data:`_CHECKOUT_MODELS`)."""
 
     def find_spec(self, name, path=None, target=None):
         if name in _MOVED:
             return importlib.util.spec_from_loader(name, self)
+        if name == "drakerelax.models" and (_CHECKOUT_MODELS / "package.xml").is_file():
+            return importlib.util.spec_from_file_location(
+                name,
+                _CHECKOUT_MODELS / "__init__.py",
+                submodule_search_locations=[str(_CHECKOUT_MODELS)],
+            )
         return None
 
     def __init__(self):
