@@ -82,6 +82,7 @@ def optimize(
     progress=None,
     executor=None,
     start=None,
+    speed_envelopes=True,
     **settings,
 ):
     """Relax the path of a scenario.
@@ -109,6 +110,9 @@ def optimize(
         IK solutions as warm starts, its law's nodes when the scenario optimises the law
         (:mod:`drakerelax.search.warm_start`). The scenario may differ from the result's
         (moved volumes, other tolerances, another duration) but not in shape.
+    speed_envelopes : bool
+        Compute the speed envelopes (toppra) of the final and the initial path (tens of
+        ms each; a replan in real time goes without).
     **settings
         Override the method's settings (the fields of its settings dataclass: e.g.
         ``initial_step``, ``repeat_moves`` for ``rubber_band``, ``max_evaluations`` for
@@ -180,9 +184,18 @@ def optimize(
         evaluator.motion_law = law_run.best.trajectory.motion_law
         initial = law_run.best  # case B relaxes the path under the optimised law
 
-    def record(run, envelopes=False):
+    def record(run, envelopes=False, speed=False):
         return _result(
-            scenario, method, evaluator, initial, initial_law, run, started, law_history, envelopes
+            scenario,
+            method,
+            evaluator,
+            initial,
+            initial_law,
+            run,
+            started,
+            law_history,
+            envelopes,
+            speed,
         )
 
     def on_iteration(run):
@@ -197,7 +210,7 @@ def optimize(
         run.stopped_by = StopReason.INTERRUPTED
     else:
         run.execute(function, evaluator, config)
-    return record(run, envelopes=True)
+    return record(run, envelopes=True, speed=speed_envelopes)
 
 
 def _envelope(robot, trajectory):
@@ -209,10 +222,11 @@ def _envelope(robot, trajectory):
 
 
 def _result(
-    scenario, method, evaluator, initial, initial_law, run, started, law_history, envelopes
+    scenario, method, evaluator, initial, initial_law, run, started, law_history, envelopes, speed
 ):
-    """The :class:`Result` of a run; with ``envelopes``, the speed envelopes of the final
-    and the initial path too (≈ 30 ms each, so only for the final result)."""
+    """The :class:`Result` of a run; with ``envelopes``, the final clearance proof and
+    (with ``speed``) the speed envelopes of the final and the initial path too (≈ 30 ms
+    each, so only for the final result)."""
     robot, volumes, best = scenario.robot, scenario.volumes, run.best
     wall_time_s = time.perf_counter() - started
     feasibility, initial_feasibility = best.feasibility, initial.feasibility
@@ -249,8 +263,8 @@ def _result(
         initial_motion_law=initial_law,
         motion_law_history=law_history,
         ik_solves=evaluator.ik_solves,
-        envelope=_envelope(robot, best.trajectory) if envelopes else None,
-        initial_envelope=_envelope(robot, initial.trajectory) if envelopes else None,
+        envelope=_envelope(robot, best.trajectory) if envelopes and speed else None,
+        initial_envelope=_envelope(robot, initial.trajectory) if envelopes and speed else None,
         clearance=clearance,
         initial_clearance=initial_clearance,
     )

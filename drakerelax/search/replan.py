@@ -13,9 +13,20 @@ from drakerelax.search.driver import optimize
 
 #: Default wall-time budget of a replan (s), set-up of the evaluator included.
 REPLAN_BUDGET_S = 2.0
+#: The part of the budget kept for what follows the search: the result's via-points by
+#: FK and, with obstacles, the clearance proof on every sample.
+FINISH_FRACTION = 0.25
 
 
-def replan(scenario, previous, *, time_budget_s=REPLAN_BUDGET_S, method="minimax", **settings):
+def replan(
+    scenario,
+    previous,
+    *,
+    time_budget_s=REPLAN_BUDGET_S,
+    method="minimax",
+    speed_envelopes=False,
+    **settings,
+):
     """Continue ``previous`` under ``scenario`` (changed, of the same shape).
 
     Parameters
@@ -28,6 +39,9 @@ def replan(scenario, previous, *, time_budget_s=REPLAN_BUDGET_S, method="minimax
         Wall-time budget of the whole replan (None: no budget).
     method : str
         The search method that continues it (``minimax`` by default).
+    speed_envelopes : bool
+        Also the speed envelopes (toppra) of the result; off by default, they take about
+        as long as a short replan (and are not part of its budget when on).
     **settings
         As for :func:`~drakerelax.search.driver.optimize` (``max_evaluations``, ...).
 
@@ -37,4 +51,12 @@ def replan(scenario, previous, *, time_budget_s=REPLAN_BUDGET_S, method="minimax
         Never worse than the projected previous path under the changed scenario; its
         ``initial_cost`` is that path's cost.
     """
-    return optimize(scenario, method, start=previous, time_budget_s=time_budget_s, **settings)
+    search_s = None if time_budget_s is None else (1.0 - FINISH_FRACTION) * time_budget_s
+    return optimize(
+        scenario,
+        method,
+        start=previous,
+        time_budget_s=search_s,
+        speed_envelopes=speed_envelopes,
+        **settings,
+    )

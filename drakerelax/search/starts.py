@@ -159,12 +159,16 @@ def _on_executor(evaluator, run, starts, local, law_nodes, executor, scenario):
         run.check_time()
         best = origin
         if outcome is not None:
+            outcome, spent = outcome
             values = outcome.law_values if outcome.law_values is not None else _law_values(origin)
             law = None if values is None else Nodes(origin.trajectory.duration, values)
             try:  # verified here: warm-started from the worker's IK solutions
                 best = evaluate(evaluator, LocalStart(outcome), law)
             except DrakeRelaxError:
                 best = origin
+            # The worker's local run counts, as in this process (its result's re-evaluation
+            # here once, not twice): the budgets of both ways agree.
+            evaluator.evaluations += spent - 1
         run.offer(best)
         run.end_iteration()
         bests.append(best)
@@ -174,7 +178,8 @@ def _on_executor(evaluator, run, starts, local, law_nodes, executor, scenario):
 @one_blas_thread
 def start_task(scenario_yaml, base_dir, start, law_values, local, law_nodes, require_feasible):
     """Worker side of one start: rebuild the problem, run ``minimax`` from ``start``;
-    returns the best's :class:`StartPoint`, or None when the start is not admitted."""
+    returns the best's :class:`StartPoint` and the evaluations of the local run, or None
+    when the start is not admitted."""
     from drakerelax.evaluation.evaluator import Evaluator
     from drakerelax.scenario import scenario_from_yaml
 
@@ -185,6 +190,7 @@ def start_task(scenario_yaml, base_dir, start, law_values, local, law_nodes, req
     if origin is None:
         return None
     local = local if isinstance(local, MinimaxSettings) else MinimaxSettings(**vars(local))
+    admitted_at = evaluator.evaluations
     sub = Run(origin, None, require_feasible)
     best, _ = sub.execute(functools.partial(minimax, law_nodes=law_nodes), evaluator, local)
-    return point_of(best)
+    return point_of(best), evaluator.evaluations - admitted_at
