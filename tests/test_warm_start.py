@@ -132,3 +132,42 @@ def test_the_patient_case_history_is_the_best_feasible_cost():
         assert result.history[-1] == result.cost and result.feasible
         # Feasible by the final check: Drake's clearance on every sample.
         assert float(np.min(result.clearance.distance)) >= result.clearance.min_distance - 1e-6
+
+
+def test_a_moved_isocenter_keeps_the_saved_tool_positions(saved):
+    """After the isocenter moves 5 mm, the start that keeps the poses puts each via-point
+    near where the saved configuration had the tool (FK; the approach axis must now
+    point at the moved apex, so not exactly), inside the moved volume; the clipped start
+    moves the tool by the 5 mm."""
+    from drakerelax.search.warm_start import poses_kept, projected, start_point
+
+    _, result, out = saved
+    moved = scenario_from_yaml(
+        small_carm_yaml().replace("isocenter: [1.7, 0.0, 1.0]", "isocenter: [1.7, 0.005, 1.0]"),
+        ".",
+    )
+    point = start_point(out)
+    clipped = projected(point, moved.volumes)
+    u = poses_kept(point, moved.volumes, moved.robot, clipped)
+    assert u is not None
+    for volume, u_i, c_i, q_i in zip(moved.volumes, u, clipped, point.q):
+        X = volume.pose(u_i)
+        p_saved = moved.robot.tool_pose(q_i).translation()
+        assert np.linalg.norm(X.translation() - p_saved) < 2e-4
+        assert np.linalg.norm(volume.pose(c_i).translation() - p_saved) > 4e-3
+        assert volume.contains(X)
+    warm = dr.optimize(moved, "minimax", start=out, max_evaluations=1)
+    assert any("poses kept" in note or "clipped" in note for note in warm.notes)
+
+
+def test_a_halved_tolerance_scales_the_saved_deviations(saved):
+    from drakerelax.search.warm_start import scaled, start_point
+
+    _, result, out = saved
+    tight = small_carm_yaml().replace("angle_tolerance_deg: 6", "angle_tolerance_deg: 3")
+    changed = scenario_from_yaml(tight, ".")
+    point = start_point(out)
+    u = scaled(point, changed.volumes)
+    for u_new, u_old in zip(u, point.u):
+        np.testing.assert_allclose(u_new[0], u_old[0])  # the distance tolerance is the same
+        np.testing.assert_allclose(u_new[1:3], 0.5 * u_old[1:3], rtol=1e-12)

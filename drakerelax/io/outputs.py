@@ -150,6 +150,8 @@ def parameters(result):
                 "kind": volume.kind,
                 "parameter_names": list(volume.parameter_names),
                 "u": floats(p.u),
+                "lower": floats(volume.lower),
+                "upper": floats(volume.upper),
                 "q": floats(p.q),
             }
             for p, volume in zip(result.via_points, volumes)

@@ -83,6 +83,7 @@ def optimize(
     executor=None,
     start=None,
     speed_envelopes=True,
+    reserve_finish=False,
     **settings,
 ):
     """Relax the path of a scenario.
@@ -113,6 +114,9 @@ def optimize(
     speed_envelopes : bool
         Compute the speed envelopes (toppra) of the final and the initial path (tens of
         ms each; a replan in real time goes without).
+    reserve_finish : bool
+        End the search early enough that the result's own checks (its via-points by FK,
+        timed on the start's) fit in the time budget too.
     **settings
         Override the method's settings (the fields of its settings dataclass: e.g.
         ``initial_step``, ``repeat_moves`` for ``rubber_band``, ``max_evaluations`` for
@@ -169,8 +173,8 @@ def optimize(
         point = start_point(start)
         law_nodes = law_spec.nodes if law_spec is not None else 0
         law = start_law(point, law_nodes, scenario.motion_law.duration)
-        initial = evaluate_start(evaluator, point, law)
-        notes.append(f"warm start from {point.source}: cost {initial.cost:.6g} here")
+        initial, how = evaluate_start(evaluator, point, law, candidates=True)
+        notes.append(f"warm start from {point.source} ({how}): cost {initial.cost:.6g} here")
     initial_law = evaluator.motion_law  # an s_curve law is bound to the nominal path now
     law_history = None
     law_interrupted = False
@@ -196,6 +200,7 @@ def optimize(
             law_history,
             envelopes,
             speed,
+            initial_points,
         )
 
     def on_iteration(run):
@@ -204,6 +209,11 @@ def optimize(
         if callback:
             callback(record(run))
 
+    clock = time.perf_counter()
+    initial_points = via_points_of(scenario.robot, scenario.volumes, initial)
+    if reserve_finish and deadline is not None:
+        # The final via-points cost as much again, and the record about as much.
+        deadline -= 2.0 * (time.perf_counter() - clock)
     run = Run(initial, deadline, initial.feasibility.ok, on_iteration)
     run.notes.extend(notes)
     if law_interrupted:
@@ -222,7 +232,17 @@ def _envelope(robot, trajectory):
 
 
 def _result(
-    scenario, method, evaluator, initial, initial_law, run, started, law_history, envelopes, speed
+    scenario,
+    method,
+    evaluator,
+    initial,
+    initial_law,
+    run,
+    started,
+    law_history,
+    envelopes,
+    speed,
+    initial_points,
 ):
     """The :class:`Result` of a run; with ``envelopes``, the final clearance proof and
     (with ``speed``) the speed envelopes of the final and the initial path too (≈ 30 ms
@@ -257,7 +277,7 @@ def _result(
         stopped_by=run.stopped_by,
         notes=list(run.notes),
         initial_trajectory=initial.trajectory,
-        initial_via_points=via_points_of(robot, volumes, initial),
+        initial_via_points=initial_points,
         initial_feasibility=initial_feasibility,
         motion_law=best.trajectory.motion_law,
         initial_motion_law=initial_law,

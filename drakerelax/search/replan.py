@@ -6,16 +6,16 @@ the previous result is a good start for the changed scenario: its parameters pro
 into the changed volumes, its IK solutions as warm starts
 (:mod:`drakerelax.search.warm_start`), a few ``minimax`` iterations finish it. The
 budget holds: every LP solve is bounded by the time left (:mod:`~drakerelax.search.warm_lp`),
-and the run stops within one evaluation (a chunk of a Jacobian) of it.
+the run stops within one evaluation (a chunk of a Jacobian) of it, and the search ends
+early enough for the result's own checks (timed on the start's); the speed envelopes
+(toppra) are left out unless asked for. With obstacles, the final clearance proof on
+every sample is not part of that reserve.
 """
 
 from drakerelax.search.driver import optimize
 
 #: Default wall-time budget of a replan (s), set-up of the evaluator included.
 REPLAN_BUDGET_S = 2.0
-#: The part of the budget kept for what follows the search: the result's via-points by
-#: FK and, with obstacles, the clearance proof on every sample.
-FINISH_FRACTION = 0.25
 
 
 def replan(
@@ -51,12 +51,12 @@ def replan(
         Never worse than the projected previous path under the changed scenario; its
         ``initial_cost`` is that path's cost.
     """
-    search_s = None if time_budget_s is None else (1.0 - FINISH_FRACTION) * time_budget_s
     return optimize(
         scenario,
         method,
         start=previous,
-        time_budget_s=search_s,
+        time_budget_s=time_budget_s,
         speed_envelopes=speed_envelopes,
+        reserve_finish=True,
         **settings,
     )

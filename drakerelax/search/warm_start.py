@@ -1,12 +1,22 @@
 """Warm starts: continue a search from a saved (or in-memory) result.
 
-A result records its volume parameters, the IK solution at each via-point and its motion
-law's nodes (``parameters.json``, :func:`drakerelax.io.outputs.parameters`). To continue
-it under a scenario of the same shape -- as many volumes, each with as many parameters
--- the parameters are projected into the scenario's volumes (a halved tolerance clips
-them), each via-point's IK is warm-started from the saved configuration (so the path
-keeps its IK branch), and a saved ``nodes`` law is replayed at the scenario's duration
-when the scenario optimises its law (case B, case C).
+A result records its volume parameters with their bounds, the IK solution at each
+via-point and its motion law's nodes (``parameters.json``,
+:func:`drakerelax.io.outputs.parameters`). To continue it under a scenario of the same
+shape -- as many volumes, each with as many parameters -- the start is put into the
+scenario's volumes in up to three ways, and the cheapest path is taken (a feasible one
+first):
+
+* *scaled*: each parameter scaled by the ratio of its new bound to its old one (a halved
+  tolerance halves the deviations: the path keeps its shape);
+* *clipped*: the parameters projected onto the new sets as they are;
+* *poses kept*: for each volume that moved, the parameters whose pose is nearest the
+  saved via-point's pose (by FK of its saved configuration), so a moved isocenter keeps
+  the tool where it was and the joint path nearly unchanged.
+
+Each via-point's IK is warm-started from the saved configuration (so the path keeps its
+IK branch), and a saved ``nodes`` law is replayed at the scenario's duration when the
+scenario optimises its law (case B, case C).
 """
 
 import json
@@ -16,6 +26,7 @@ from pathlib import Path
 from typing import Optional
 
 import numpy as np
+from scipy.optimize import least_squares
 
 from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.motion import Nodes, nodes_from
@@ -33,6 +44,8 @@ class StartPoint:
     law_values: Optional[np.ndarray]  #: node values of a ``nodes`` law, else None
     source: str  #: where it came from (for the notes)
     cost: float = float("nan")  #: its cost under its own scenario
+    lower: Optional[list] = None  #: each volume's parameter bounds when it was saved
+    upper: Optional[list] = None
 
 
 def start_point(source):
@@ -48,12 +61,15 @@ def start_point(source):
             f"start: expected a Result or a result folder, got {type(source).__name__}"
         )
     law = getattr(source, "motion_law", None)
+    volumes = source.scenario.volumes
     return StartPoint(
         u=[np.array(p.u, float) for p in via_points],
         q=np.array([p.q for p in via_points], float),
         law_values=np.array(law.values, float) if isinstance(law, Nodes) else None,
         source=f"the result of {source.scenario.name}",
         cost=float(source.cost),
+        lower=[np.array(v.lower, float) for v in volumes],
+        upper=[np.array(v.upper, float) for v in volumes],
     )
 
 
@@ -73,6 +89,9 @@ def _from_folder(folder):
         q = np.array([v["q"] for v in volumes], float) if all("q" in v for v in volumes) else None
         law = data.get("motion_law") or {}
         values = law.get("values")
+        bounded = all("lower" in v and "upper" in v for v in volumes)
+        lower = [np.array(v["lower"], float) for v in volumes] if bounded else None
+        upper = [np.array(v["upper"], float) for v in volumes] if bounded else None
     except (OSError, ValueError, KeyError, TypeError) as error:
         raise DrakeRelaxError(f"start: {path}: not a parameters file ({error})") from None
     return StartPoint(
@@ -81,12 +100,15 @@ def _from_folder(folder):
         law_values=None if values is None else np.array(values, float),
         source=str(folder),
         cost=float(data.get("cost", float("nan"))),
+        lower=lower,
+        upper=upper,
     )
 
 
 def projected(point, volumes):
-    """The start's parameters projected into ``volumes``; ScenarioError when the shapes
-    differ (another number of volumes, or of parameters in one)."""
+    """The start's parameters projected into ``volumes`` as they are (*clipped*);
+    ScenarioError when the shapes differ (another number of volumes, or of parameters
+    in one)."""
     if len(point.u) != len(volumes):
         raise ScenarioError(
             f"start: {point.source} has {len(point.u)} via-volumes, the scenario "
@@ -103,6 +125,66 @@ def projected(point, volumes):
     return out
 
 
+def scaled(point, volumes):
+    """The start's parameters scaled by each bound's ratio new / old (the side of the
+    parameter's sign), then projected; None without the saved bounds."""
+    if point.lower is None or len(point.lower) != len(volumes):
+        return None
+    out = []
+    for u, lo, hi, volume in zip(point.u, point.lower, point.upper, volumes):
+        if lo.size != u.size:
+            return None
+        ratio = np.where(u >= 0, _ratio(volume.upper, hi), _ratio(volume.lower, lo))
+        out.append(volume.project(u * ratio))
+    return out
+
+
+def _ratio(new, old):
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(np.abs(old) > 0, new / old, 1.0)
+
+
+def poses_kept(point, volumes, robot, u):
+    """``u`` with the parameters of each volume whose pose at ``u`` differs from the saved
+    via-point's pose (FK of its saved configuration) moved to the pose nearest it
+    (position, and approach axis weighted by the distance to the volume's nominal
+    point); None without saved configurations or when no volume moved."""
+    if point.q is None or point.q.shape != (len(volumes), robot.num_positions):
+        return None
+    out, moved = [], False
+    for volume, u_i, q_i in zip(volumes, u, point.q):
+        X_old = robot.tool_pose(q_i)
+        p_old, z_old = X_old.translation(), X_old.rotation().matrix()[:, 2]
+        scale = max(float(np.linalg.norm(volume.nominal_pose.translation() - p_old)), 0.1)
+
+        def residual(x, volume=volume, p_old=p_old, z_old=z_old, scale=scale):
+            X = volume.pose(x)
+            return np.concatenate(
+                [X.translation() - p_old, scale * (X.rotation().matrix()[:, 2] - z_old)]
+            )
+
+        if u_i.size == 0 or np.max(np.abs(residual(u_i))) < 1e-9:
+            out.append(u_i)
+            continue
+        free = volume.upper > volume.lower
+        if not np.any(free):
+            out.append(u_i)
+            continue
+        x0 = np.clip(u_i[free], volume.lower[free], volume.upper[free])
+
+        def on_free(x, u_i=u_i, free=free, residual=residual):
+            full = u_i.copy()
+            full[free] = x
+            return residual(full)
+
+        fit = least_squares(on_free, x0, bounds=(volume.lower[free], volume.upper[free]))
+        full = u_i.copy()
+        full[free] = fit.x
+        out.append(volume.project(full))
+        moved = True
+    return out if moved else None
+
+
 def start_law(point, law_nodes, duration):
     """The motion law a warm start replays: its saved nodes at ``duration``, resampled to
     ``law_nodes`` values when that differs; None to keep the scenario's law."""
@@ -112,19 +194,43 @@ def start_law(point, law_nodes, duration):
     return law if law.values.size == law_nodes else nodes_from(law, law_nodes)
 
 
-def evaluate_start(evaluator, point, law=None):
+def evaluate_start(evaluator, point, law=None, candidates=False):
     """The evaluation of a warm start under ``evaluator``'s scenario: the projected
-    parameters, each via-point's IK warm-started from the saved configuration (then, if
-    that fails, chained from ``q_seed`` as the nominal path is).
+    parameters -- with ``candidates``, also the scaled ones and those that keep the
+    saved poses, the cheapest path taken (a feasible one first) -- each via-point's IK
+    warm-started from the saved configuration (then, if that fails, chained from
+    ``q_seed`` as the nominal path is). With ``candidates``, returns ``(evaluation,
+    how)``, ``how`` naming the way taken.
 
     Raises
     ------
     IKError
-        When the projected path cannot be reached either way.
+        When the start cannot be reached in any way.
     """
     if law is not None:
         evaluator.motion_law = law
-    u = projected(point, evaluator.volumes)
+    clipped = projected(point, evaluator.volumes)
+    if not candidates:
+        return _evaluate(evaluator, point, clipped)
+    ways = [("clipped", clipped)]
+    for how, u in (
+        ("scaled", scaled(point, evaluator.volumes)),
+        ("poses kept", poses_kept(point, evaluator.volumes, evaluator.robot, clipped)),
+    ):
+        if u is not None and not all(np.array_equal(a, b) for a, b in zip(u, clipped)):
+            ways.append((how, u))
+    found, error = [], None
+    for how, u in ways:
+        try:
+            found.append((_evaluate(evaluator, point, u), how))
+        except DrakeRelaxError as failed:
+            error = failed
+    if not found:
+        raise error
+    return min(found, key=lambda pair: (not pair[0].feasibility.ok, pair[0].cost))
+
+
+def _evaluate(evaluator, point, u):
     if point.q is not None and point.q.shape == (len(u), evaluator.robot.num_positions):
         # Every parameter differs from nan: each via-point is solved from its saved q.
         saved = types.SimpleNamespace(u=[np.full(x.size, np.nan) for x in u], q=point.q)
