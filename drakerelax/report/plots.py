@@ -101,17 +101,22 @@ ITERATION_NAMES = {"rubber_band": "sweep", "minimax": "SLP iteration", "global":
 def _cost_figure(result):
     figure = _figure(10, 3.6)
     axes = figure.subplots(1, 2 if result.motion_law_history else 1, squeeze=False)[0]
-    sweeps = np.arange(len(result.history))
+    # An infeasible start's restoration phase first (grey), then the best feasible cost.
+    restoring = [entry["cost"] for entry in result.restoration_history]
+    if restoring:
+        axes[0].plot(np.arange(len(restoring)), restoring, "o-", color="tab:gray", markersize=3)
+    sweeps = len(restoring) + np.arange(len(result.history))
     axes[0].plot(sweeps, result.history, "o-", color="tab:green", markersize=3)
+    shown = list(result.history) + restoring
     axes[0].set(
         xlabel=ITERATION_NAMES.get(result.method, "iteration"),
         ylabel=f"{result.cost_name} ({result.units})",
         title=f"{result.method}: {result.initial_cost:.4g} → {result.cost:.4g}",
     )
-    if min(result.history) > 0 and max(result.history) / min(result.history) > 20:
+    if min(shown) > 0 and max(shown) / min(shown) > 20:
         axes[0].set_yscale("log")  # minimax: two orders of magnitude
     else:
-        axes[0].set_ylim(0, 1.08 * max(result.history))
+        axes[0].set_ylim(0, 1.08 * max(shown))
     axes[0].grid(alpha=0.3)
     if result.motion_law_history:
         history = result.motion_law_history

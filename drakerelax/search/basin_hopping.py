@@ -46,6 +46,10 @@ def hop(point, volumes, fraction, rng, law_values=None):
     return type(point)(u=u, q=point.q, law_values=values, source="a basin hop")
 
 
+#: Rounds in a row whose every hop fails (after its redraws) end the search.
+EMPTY_ROUNDS = 10
+
+
 def basin_hopping(evaluator, start, settings, run, local, law_nodes, executor, scenario):
     """See the module docstring; the best is in ``run``."""
     rng = np.random.default_rng(settings.seed)
@@ -58,7 +62,7 @@ def basin_hopping(evaluator, start, settings, run, local, law_nodes, executor, s
     run.end_iteration()
     best = run.best
     batch = settings.hop_batch or (4 if executor is not None else 1)
-    redrawn = dropped = hops = polished = 0
+    redrawn = dropped = hops = polished = empty = 0
     while True:
         base = point_of(best)
         law = best.trajectory.motion_law if law_nodes else None
@@ -75,6 +79,11 @@ def basin_hopping(evaluator, start, settings, run, local, law_nodes, executor, s
                 continue
             starts.append((start_k, origin))
         hops += len(starts)
+        empty = 0 if starts else empty + 1
+        if empty >= EMPTY_ROUNDS:  # an unreachable hop costs no evaluation: stop here
+            _note(run, hops, redrawn, dropped, polished)
+            run.notes.append(f"global (basin_hopping): {EMPTY_ROUNDS} rounds without a hop")
+            return
         share = budgeted(local, total, evaluator, first, settings.hop_evaluations)
         try:
             bests = run_starts(evaluator, run, starts, share, law_nodes, executor, scenario)
