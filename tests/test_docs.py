@@ -25,22 +25,24 @@ import numpy as np
 import pytest
 import yaml
 
-from drakerelax.scenario import json_schema, schema
+from drakerelax.scenario import json_schema, json_schema_rules, schema
 
 jsonschema = pytest.importorskip("jsonschema")
 
 DOCS = Path(__file__).resolve().parent.parent / "docs"
-_HEADING = re.compile(r"^(#+)\s+`([^`]+)`\s*$")
+#: A section heading: a backticked key path, or "Top-level keys" (the root's fields).
+_HEADING = re.compile(r"^#+\s+(?:`([^`]+)`|(Top-level keys))\s*$")
 
 
 def _sections(path):
     """{key path: its section's text} of the headings written as a backticked key path
-    (``## `robot.base_region` ``); the text runs to the next such heading."""
+    (``## `robot.base_region` ``; "Top-level keys" is the root, key ""); the text runs to
+    the next such heading."""
     sections, current = {}, None
     for line in path.read_text(encoding="utf-8").splitlines():
         m = _HEADING.match(line)
         if m:
-            current = m.group(2)
+            current = m.group(1) or ""
             sections[current] = ""
         elif current is not None:
             sections[current] += line + "\n"
@@ -57,15 +59,15 @@ def _inner(hint):
     return (hint if dataclasses.is_dataclass(hint) else None), False
 
 
-def schema_fields(cls=schema.ScenarioSpec, path="<top level>"):
+def schema_fields(cls=schema.ScenarioSpec, path=""):
     """(section key path, field name) of every field of the schema, recursively: the
-    top level's fields under ``<top level>``, a list's items under ``key[i]``."""
+    top level's fields under "", a list's items under ``key[i]``."""
     hints = typing.get_type_hints(cls)
     for f in dataclasses.fields(cls):
         yield path, f.name
         inner, is_list = _inner(hints[f.name])
         if inner is not None:
-            child = f.name if path == "<top level>" else f"{path}.{f.name}"
+            child = f"{path}.{f.name}" if path else f.name
             yield from schema_fields(inner, child + ("[i]" if is_list else ""))
 
 
@@ -129,16 +131,17 @@ def _doc_examples():
     return [b for b in blocks if re.search(r"^robot:", b, re.M) and re.search(r"^path:", b, re.M)]
 
 
-def test_scenario_md_examples_validate_and_parse(validator):
-    from drakerelax.scenario import parse_spec
-    from drakerelax.scenario.shorthands import expand
+def test_scenario_md_examples_validate_and_load(validator):
+    from drakerelax.scenario import scenario_from_yaml
 
     examples = _doc_examples()
-    assert len(examples) >= 2
+    assert len(examples) >= 3
     for text in examples:
         errors = [e.message for e in validator.iter_errors(json_schema.read_document(text))]
         assert not errors, f"{errors[:3]} in\n{text}"
-        expand(parse_spec(text))  # the loader's schema checks and the shorthand expansion
+        # The real loader: the robot built, every via-point reached by the IK chain.
+        scenario = scenario_from_yaml(text)
+        assert len(scenario.volumes) >= 3
 
 
 def _small():
@@ -295,33 +298,44 @@ def test_enums_and_bounds_match_the_registries():
     from drakerelax.scenario import build
     from drakerelax.search import METHODS
 
-    enums = json_schema.ENUMS
+    rules = json_schema_rules
+    enums = rules.ENUMS
     assert set(enums["ScenarioSpec.cost"]) == set(COSTS)
     assert set(enums["RobotSpec.ik"]) == set(IK_SOLVERS)
     assert set(enums["OptimizerSpec.method"]) == set(METHODS)
     assert set(enums["PlacementSpec.objective"]) == set(build.PLACEMENT_OBJECTIVES)
-    assert json_schema.MAX_PLACEMENT_SAMPLES == build.MAX_PLACEMENT_SAMPLES
-    assert json_schema.MAX_SWEEP_VALUES == build.MAX_SWEEP_VALUES
-    assert json_schema.MAX_OBSTACLE_SIZE_M == MAX_SIZE_M
+    assert rules.MAX_PLACEMENT_SAMPLES == build.MAX_PLACEMENT_SAMPLES
+    assert rules.MAX_SWEEP_VALUES == build.MAX_SWEEP_VALUES
+    assert rules.MAX_OBSTACLE_SIZE_M == MAX_SIZE_M
 
 
-def test_json_schema_module_imports_no_drake_of_its_own():
-    # Its own imports: the standard library, PyYAML and drakerelax's scenario schema
-    # (whose own imports are the package's business, not this module's).
-    tree = ast.parse(inspect.getsource(json_schema))
-    imported = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            imported |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom):
-            imported.add(node.module)
-    outside = {
-        m
-        for m in imported
-        if m.split(".")[0] not in {"dataclasses", "inspect", "math", "re", "typing", "yaml"}
+def test_the_bundled_schema_file_is_the_generated_one():
+    # models/scenario.schema.json, which `drakerelax schema` prints without Drake.
+    bundled = DOCS.parent / "models" / "scenario.schema.json"
+    assert bundled.read_text(encoding="utf-8") == json_schema.schema_text(), (
+        "regenerate it: python -m drakerelax.scenario.json_schema > models/scenario.schema.json"
+    )
+
+
+def test_json_schema_modules_import_no_drake_of_their_own():
+    # Their own imports: the standard library, PyYAML and drakerelax's scenario schema
+    # (whose own imports are the package's business, not these modules').
+    stdlib = {"dataclasses", "inspect", "json", "math", "re", "sys", "typing", "yaml"}
+    allowed = {
+        "drakerelax.limits",
+        "drakerelax.scenario",
+        "drakerelax.scenario.settings",
+        "drakerelax.scenario.json_schema_rules",
     }
-    allowed = {"drakerelax.limits", "drakerelax.scenario", "drakerelax.scenario.settings"}
-    assert outside <= allowed, outside
+    for module in (json_schema, json_schema_rules):
+        imported = set()
+        for node in ast.walk(ast.parse(inspect.getsource(module))):
+            if isinstance(node, ast.Import):
+                imported |= {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom):
+                imported.add(node.module)
+        outside = {m for m in imported if m.split(".")[0] not in stdlib} - allowed
+        assert not outside, (module.__name__, outside)
 
 
 # -- the outputs -------------------------------------------------------------------------
@@ -411,7 +425,9 @@ def test_every_summary_key_is_documented(saved):
 def test_via_points_and_trajectory_columns_are_documented(saved):
     sections = _sections(DOCS / "outputs.md")
     points = json.loads((saved / "via_points.json").read_text())
-    missing = sorted(k for k in set(_keys(points)) if f"`{k}`" not in sections["via_points.json"])
+    keys = set().union(*(set(_keys(point)) for point in points))
+    assert "deviation_deg" in keys
+    missing = sorted(k for k in keys if f"`{k}`" not in sections["via_points.json"])
     assert not missing, f"docs/outputs.md (via_points.json) lacks {missing}"
     header = (saved / "trajectory.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "t" and header[-1] == "segment"
