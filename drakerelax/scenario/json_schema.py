@@ -119,7 +119,7 @@ class _Builder:
                 out["anyOf"][0] = _merge(out["anyOf"][0], rule)
             else:
                 out = _merge(out, rule)
-        description = comments.get(f.name) or DESCRIPTIONS.get(key) or _class_doc(hint)
+        description = DESCRIPTIONS.get(key) or comments.get(f.name) or _class_doc(hint)
         head = {"description": description} if description else {}
         default = _default(f)
         # A required key's default is the loader's "not given", not a value to suggest.

@@ -1,7 +1,7 @@
 """What the scenario dataclasses' type hints cannot say, key by key, for the JSON Schema
 of :mod:`drakerelax.scenario.json_schema`: the names a key takes, the ranges the loader
-enforces, the keys a file must give, and descriptions of the fields whose dataclass has
-no ``#:`` comment. Each entry mirrors a check of the loader (``scenario/build.py``,
+enforces, the keys a file must give, and descriptions of fields whose dataclass comment
+is missing or terse. Each entry mirrors a check of the loader (``scenario/build.py``,
 ``scenario/settings.py``, the volume, motion-law and obstacle constructors); keys are
 ``<dataclass name>.<field>``.
 """
@@ -151,7 +151,8 @@ REQUIRED = {
     "SphereSpec": ("name", "radius"),
 }
 
-#: Descriptions of the fields whose dataclass carries no ``#:`` comment.
+#: Descriptions of fields, first choice; a field without one here takes its dataclass
+#: ``#:`` comment, else the docstring of the dataclass it holds.
 DESCRIPTIONS = {
     "ScenarioSpec.name": "Scenario name (summary.json's `scenario`, batch task folders).",
     "ScenarioSpec.robot": "The robot model, its frames, limits and IK branch.",
@@ -160,6 +161,11 @@ DESCRIPTIONS = {
     "ScenarioSpec.cost": "The cost the search minimises.",
     "ScenarioSpec.sample_rate_hz": "Hz: the sample grid t = k / rate for cost and limits.",
     "ScenarioSpec.optimizer": "The search method and its settings.",
+    "ScenarioSpec.environment": "Fixed obstacles in the world frame, each one key.",
+    "ScenarioSpec.clearance": "m: the margin kept to the obstacles (default with obstacles:"
+    " 0.05 m, self-collision checked).",
+    "ScenarioSpec.placement": "Search the base pose in robot.base_region.",
+    "ScenarioSpec.sweep": "Batch files: one task per value of one key (drakerelax batch).",
     "RobotSpec.base_position": "m: where base_frame stands in the world.",
     "RobotSpec.base_rpy_deg": "degrees: base_frame's orientation, URDF rpy (fixed x, y, z).",
     "ConeArcSpec.isocenter": "m: the circle's centre, every cone's apex.",
