@@ -51,8 +51,8 @@ def _sections(path):
 
 def _inner(hint):
     """(the dataclass a field holds or None, whether it is a list of them)."""
-    if typing.get_origin(hint) is typing.Union:
-        (hint,) = [a for a in typing.get_args(hint) if a is not type(None)]
+    if typing.get_origin(hint) is typing.Union:  # Optional[X]: X
+        hint = next(a for a in typing.get_args(hint) if a is not type(None))
     if typing.get_origin(hint) is list:
         (item,) = typing.get_args(hint)
         return (item if dataclasses.is_dataclass(item) else None), True

@@ -98,12 +98,16 @@ class _Builder:
 
     def type_schema(self, tp):
         origin = typing.get_origin(tp)
-        if origin is typing.Union:
-            (inner,) = [a for a in typing.get_args(tp) if a is not type(None)]
-            return {"anyOf": [self.type_schema(inner), {"type": "null"}]}
+        if origin is typing.Union:  # Optional[X] (X first: a key's rule applies to it)
+            args = typing.get_args(tp)
+            options = [self.type_schema(a) for a in args if a is not type(None)]
+            return {"anyOf": options + ([{"type": "null"}] if type(None) in args else [])}
         if origin is list:
             (item,) = typing.get_args(tp)
             return {"type": "array", "items": self.type_schema(item), "maxItems": MAX_VOLUMES}
+        if origin is dict:  # {name: value}, string keys as YAML mappings have them
+            _, value = typing.get_args(tp)
+            return {"type": "object", "additionalProperties": self.type_schema(value)}
         if dataclasses.is_dataclass(tp):
             return {"$ref": f"#/$defs/{self.define(tp)}"}
         return dict(_SCALARS[tp])
