@@ -402,7 +402,7 @@ def saved(tmp_path_factory):
 def test_save_writes_the_documented_files(saved):
     sections = _sections(DOCS / "outputs.md")
     written = {p.name for p in saved.iterdir() if not p.name.startswith(".")}
-    assert written == {"summary.json", "trajectory.csv", "via_points.json"}
+    assert written == {"summary.json", "trajectory.csv", "via_points.json", "parameters.json"}
     assert written <= set(sections)
 
 

@@ -135,9 +135,7 @@ class GlobalSettings:
     """``optimizer.global_search``: the ``global`` method, a global layer over ``minimax``
     (whose settings, ``optimizer.minimax``, it uses for each local run)."""
 
-    #: "basin_hopping" (perturb the best, minimax, polish), "branches" (every IK branch),
-    #: "restarts" (multi-start minimax) or "cma" (CMA-ES)
-    strategy: str = "restarts"
+    strategy: str = "restarts"  #: basin_hopping, branches, restarts (multi-start) or cma
     restarts: int = 3  #: random starts besides the nominal one
     shrink: float = 0.5  #: random starts: the parameter sets scaled by this about u = 0
     seed: int = 0  #: random starts, hops and CMA-ES are seeded: runs are reproducible
