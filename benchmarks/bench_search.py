@@ -83,7 +83,7 @@ RUNS = {
     ],
     "small_arc": [("rubber_band", "rubber_band", {"iterations": 10}), ("minimax", "minimax", {})],
 }
-GLOBAL_RUN = ("global (3 restarts)", "global", {})
+GLOBAL_RUN = ("global (3 restarts)", "global", {"strategy": "restarts", "max_evaluations": 16000})
 
 
 def moved(result, scenario):

@@ -172,7 +172,7 @@ def test_random_starts_lie_in_the_shrunk_parameter_sets(small):
 
 
 def test_global_is_reproducible_and_no_worse_than_its_first_local_run(small):
-    settings = dict(restarts=2, max_evaluations=900)
+    settings = dict(strategy="restarts", restarts=2, max_evaluations=900)
     first = dr.optimize(small, "global", **settings)
     second = dr.optimize(small, "global", **settings)
     assert first.cost == second.cost
@@ -194,7 +194,7 @@ def test_global_restarts_on_an_executor_match_the_sequential_run(tmp_path):
     path = tmp_path / "small.yaml"
     path.write_text(small_carm_yaml())
     scenario = dr.load_scenario(path)
-    settings = dict(restarts=1, max_evaluations=700)
+    settings = dict(strategy="restarts", restarts=1, max_evaluations=700)
     sequential = dr.optimize(scenario, "global", **settings)
     with concurrent.futures.ProcessPoolExecutor(1) as executor:
         parallel = dr.optimize(scenario, "global", executor=executor, **settings)

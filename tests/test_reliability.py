@@ -547,7 +547,8 @@ def test_same_command_twice_gives_identical_files(tmp_path, method):
     if method == "global":
         text = SMALL.replace(
             "optimizer: {iterations: 2, initial_step: 0.25}",
-            "optimizer: {method: global, global_search: {restarts: 1, max_evaluations: 300}}",
+            "optimizer: {method: global, global_search: {strategy: restarts, restarts: 1, "
+            "max_evaluations: 300}}",
         )
         assert text != SMALL
     scenario = tmp_path / "s.yaml"

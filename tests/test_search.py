@@ -14,7 +14,7 @@ from drakerelax.trajectory import build_trajectory
 METHODS = {
     "rubber_band": {"iterations": 3},
     "minimax": {"max_evaluations": 300},
-    "global": {"restarts": 1, "max_evaluations": 400},
+    "global": {"strategy": "restarts", "restarts": 1, "max_evaluations": 400},
 }
 
 #: The small case's arc (tests/small_case.py), as the scenario file defines it.

@@ -4,11 +4,11 @@
 layer gives it other starts and keeps the best verified result
 (``optimizer.global_search.strategy``):
 
-* ``basin_hopping``: perturb the best path by 5-25 % of each range, ``minimax`` from
+* ``basin_hopping`` (default): perturb the best path by 5-25 % of each range, ``minimax`` from
   there, polish each new best (:mod:`~drakerelax.search.basin_hopping`).
 * ``branches``: every IK branch at via-point 0 whose nominal chain is feasible, each
   optimised (:mod:`~drakerelax.search.branches`).
-* ``restarts`` (default): ``minimax`` from the nominal path, then from ``restarts``
+* ``restarts``: ``minimax`` from the nominal path, then from ``restarts``
   random paths, each volume's parameters drawn uniformly from its parameter set scaled
   by ``shrink`` about u = 0 and projected onto it. A draw whose IK fails, or that breaks
   a limit the nominal path keeps, is redrawn at half the distance from the nominal
