@@ -42,7 +42,13 @@ def changed(base_spec, change):
 
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--budget-s", type=float, default=None, help="replan budget (s)")
+    parser.add_argument(
+        "--budgets-solves",
+        type=float,
+        nargs="+",
+        default=[TARGET_SOLVES, 10 * TARGET_SOLVES],
+        help="replan budgets, in reference solves",
+    )
     args = parser.parse_args()
     base = dr.load_scenario("carm_case_a")
     base_dir = base.base_dir
@@ -63,19 +69,22 @@ def main():
         t0 = time.perf_counter()
         cold = dr.optimize(scenario, "minimax")
         cold_s = time.perf_counter() - t0
-        scenario = scenario_from_yaml(dump_spec(changed(base.spec, change)), base_dir)
-        t0 = time.perf_counter()
-        warm = dr.replan(scenario, previous, time_budget_s=budget_s)
-        warm_ms = (time.perf_counter() - t0) * 1e3
-        solves = warm_ms / reference_ms
-        ratio = warm.cost / cold.cost
-        met = ratio <= TARGET_RATIO and solves <= TARGET_SOLVES
-        print(
-            f"| {change} | {cold.cost:.4f} | {cold.evaluations} | {cold_s:.1f} | "
-            f"{warm.initial_cost:.4f} | {warm.cost:.4f} | {warm.evaluations} | {warm_ms:.0f} | "
-            f"{solves:.0f} | {ratio:.3f} | {'yes' if met else 'no'} |",
-            flush=True,
-        )
+        for budget in args.budgets_solves:
+            scenario = scenario_from_yaml(dump_spec(changed(base.spec, change)), base_dir)
+            t0 = time.perf_counter()
+            warm = dr.replan(scenario, previous, time_budget_s=budget * reference_ms / 1e3)
+            warm_ms = (time.perf_counter() - t0) * 1e3
+            solves = warm_ms / reference_ms
+            ratio = warm.cost / cold.cost
+            met = ratio <= TARGET_RATIO and solves <= TARGET_SOLVES
+            how = warm.notes[0].split("(")[1].split(")")[0] if warm.notes else ""
+            print(
+                f"| {change} | {cold.cost:.4f} | {cold.evaluations} | {cold_s:.1f} | "
+                f"{budget:.0f} | {warm.initial_cost:.4f} ({how}) | {warm.cost:.4f} | "
+                f"{warm.evaluations} | {warm_ms:.0f} | {solves:.0f} | {ratio:.3f} | "
+                f"{'yes' if met else 'no'} |",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":
