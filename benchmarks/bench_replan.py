@@ -57,13 +57,12 @@ def main():
     initial = dr.Evaluator.of(base).initial()
     reference = reference_solver(base, initial)
     reference_ms = median_ms(reference, 200)
-    budget_s = args.budget_s if args.budget_s is not None else TARGET_SOLVES * reference_ms / 1e3
-    print(f"reference Drake IK solve: {reference_ms:.3f} ms; replan budget {budget_s:.3f} s")
+    print(f"reference Drake IK solve: {reference_ms:.3f} ms")
     print(
-        "| change | cold cost | cold evals | cold s | replan start | replan cost | "
-        "replan evals | replan ms | ref solves | ÷ cold | met |"
+        "| change | cold cost | cold evals | cold s | budget (ref solves) | replan start | "
+        "replan cost | replan evals | replan ms | ref solves | ÷ cold | met |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for change in ("isocenter +5 mm", "angle tolerance / 2", "duration +10 %"):
         scenario = scenario_from_yaml(dump_spec(changed(base.spec, change)), base_dir)
         t0 = time.perf_counter()
