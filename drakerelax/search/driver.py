@@ -173,7 +173,7 @@ def optimize(
         point = start_point(start)
         law_nodes = law_spec.nodes if law_spec is not None else 0
         law = start_law(point, law_nodes, scenario.motion_law.duration)
-        initial, how = evaluate_start(evaluator, point, law, candidates=True)
+        initial, how = evaluate_start(evaluator, point, law, candidates=True, deadline=deadline)
         notes.append(f"warm start from {point.source} ({how}): cost {initial.cost:.6g} here")
     initial_law = evaluator.motion_law  # an s_curve law is bound to the nominal path now
     law_history = None

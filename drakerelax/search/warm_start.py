@@ -20,6 +20,7 @@ scenario optimises its law (case B, case C).
 """
 
 import json
+import time
 import types
 from dataclasses import dataclass
 from pathlib import Path
@@ -194,13 +195,15 @@ def start_law(point, law_nodes, duration):
     return law if law.values.size == law_nodes else nodes_from(law, law_nodes)
 
 
-def evaluate_start(evaluator, point, law=None, candidates=False):
+def evaluate_start(evaluator, point, law=None, candidates=False, deadline=None):
     """The evaluation of a warm start under ``evaluator``'s scenario: the projected
     parameters -- with ``candidates``, also the scaled ones and those that keep the
     saved poses, the cheapest path taken (a feasible one first) -- each via-point's IK
     warm-started from the saved configuration (then, if that fails, chained from
     ``q_seed`` as the nominal path is). With ``candidates``, returns ``(evaluation,
-    how)``, ``how`` naming the way taken.
+    how)``, ``how`` naming the way taken; before a ``deadline`` (``time.perf_counter()``)
+    a further way is tried only while there is time for it (the clipped start's time
+    twice, four times for the poses, whose fit costs more).
 
     Raises
     ------
@@ -212,15 +215,23 @@ def evaluate_start(evaluator, point, law=None, candidates=False):
     clipped = projected(point, evaluator.volumes)
     if not candidates:
         return _evaluate(evaluator, point, clipped)
-    ways = [("clipped", clipped)]
-    for how, u in (
-        ("scaled", scaled(point, evaluator.volumes)),
-        ("poses kept", poses_kept(point, evaluator.volumes, evaluator.robot, clipped)),
-    ):
-        if u is not None and not all(np.array_equal(a, b) for a, b in zip(u, clipped)):
-            ways.append((how, u))
     found, error = [], None
-    for how, u in ways:
+    clock = time.perf_counter()
+    try:
+        found.append((_evaluate(evaluator, point, clipped), "clipped"))
+    except DrakeRelaxError as failed:
+        error = failed
+    took = time.perf_counter() - clock
+    ways = (
+        ("scaled", 2.0, lambda: scaled(point, evaluator.volumes)),
+        ("poses kept", 4.0, lambda: poses_kept(point, evaluator.volumes, evaluator.robot, clipped)),
+    )
+    for how, cost, make in ways:
+        if deadline is not None and time.perf_counter() + cost * took > deadline:
+            continue
+        u = make()
+        if u is None or all(np.array_equal(a, b) for a, b in zip(u, clipped)):
+            continue
         try:
             found.append((_evaluate(evaluator, point, u), how))
         except DrakeRelaxError as failed:
