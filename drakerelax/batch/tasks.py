@@ -112,8 +112,7 @@ def run_task(text, base_dir, method=None, iterations=None, time_budget_s=None):
     """Worker side of one task: build the scenario from its YAML, optimise it, render
     the three output files; returns ``{"files": {name: text}, "task_time_s"}`` or
     ``{"error": one line, "task_time_s"}``."""
-    from drakerelax.io import strict_json
-    from drakerelax.io.outputs import summary, trajectory_csv, via_points_json
+    from drakerelax.io.outputs import result_files
     from drakerelax.scenario import dump_spec, parse_spec, scenario_from_yaml
     from drakerelax.search import optimize
     from drakerelax.search.placement import with_absolute_model
@@ -124,9 +123,7 @@ def run_task(text, base_dir, method=None, iterations=None, time_budget_s=None):
         result = optimize(scenario, method, iterations=iterations, time_budget_s=time_budget_s)
         files = {
             "scenario.yaml": dump_spec(with_absolute_model(parse_spec(text), base_dir)),
-            "trajectory.csv": trajectory_csv(result),
-            "via_points.json": via_points_json(result),
-            "summary.json": strict_json(summary(result)),
+            **result_files(result),
         }
     except DrakeRelaxError as error:
         return {"error": one_line(error, 300), "task_time_s": time.perf_counter() - started}

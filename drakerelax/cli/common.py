@@ -6,9 +6,6 @@ Drake (each subcommand imports what it runs when it runs).
 """
 
 import sys
-from pathlib import Path
-
-from drakerelax.errors import DrakeRelaxError
 
 SCENARIO_HELP = "scenario YAML file, bundled name (carm_case_a) or package:// URL"
 
@@ -75,12 +72,8 @@ def envelope_line(result):
 
 
 def check_out_folder(out):
-    """``--out`` must be a folder (or not exist yet): checked before anything runs."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise DrakeRelaxError(f"--out: {out} is a file, not a folder")
-    for parent in out.parents:
-        if parent.exists():
-            if not parent.is_dir():
-                raise DrakeRelaxError(f"--out: {parent} is a file, not a folder")
-            break
+    """``--out`` must be a folder (or not exist yet), not a symlink, file, device or FIFO:
+    checked before anything runs (:func:`drakerelax.io.targets.check_output_folder`)."""
+    from drakerelax.io.targets import check_output_folder
+
+    check_output_folder(out)

@@ -1,5 +1,6 @@
 """``drakerelax export``: a saved result as a robot program."""
 
+import math
 from pathlib import Path
 
 from drakerelax.errors import DrakeRelaxError
@@ -21,14 +22,21 @@ def add_parser(sub):
         default=None,
         help="file to write (default: OUT_DIR/trajectory.ros2.yaml or OUT_DIR/program.script)",
     )
+    export.add_argument(
+        "--force", action="store_true", help="replace the output file when it exists"
+    )
     export.set_defaults(func=run)
 
 
 def run(args):
     from drakerelax.io.program import export
 
-    if args.rate is not None and not args.rate > 0:
-        raise DrakeRelaxError(f"--rate: must be > 0 Hz, got {args.rate:g}")
-    path = export(args.out_dir, args.format, args.rate, args.out_file)
+    if args.rate is not None and not (args.rate > 0 and math.isfinite(args.rate)):
+        raise DrakeRelaxError(f"--rate: must be a positive number of Hz, got {args.rate:g}")
+    if args.out_file is not None:
+        from drakerelax.io.targets import check_output_file
+
+        check_output_file(args.out_file, force=args.force)  # a folder is refused too
+    path = export(args.out_dir, args.format, args.rate, args.out_file, force=args.force)
     print(f"{args.format} program written to {Path(path).resolve()}")
     return 0

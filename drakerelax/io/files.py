@@ -39,13 +39,18 @@ _held = {}  # folder → [file descriptor, depth]: the lock is re-entrant within
 def write_atomically(path, text):
     """Write ``text`` to ``path`` through a temporary file and a rename."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = _write_temporary(path, text)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        temporary = _write_temporary(path, text)
+    except OSError as error:  # name the path given, not the temporary file
+        raise OSError(error.errno, error.strerror, str(path)) from None
     try:
         os.replace(temporary, path)
-    except BaseException:
+    except BaseException as error:
         if os.path.exists(temporary):
             os.unlink(temporary)
+        if isinstance(error, OSError):
+            raise OSError(error.errno, error.strerror, str(path)) from None
         raise
     _sync_folder(path.parent)
 

@@ -125,17 +125,20 @@ def via_points_json(result):
     return strict_json([p.as_dict() for p in result.via_points])
 
 
+def result_files(result):
+    """The three files of ``result`` (name → text), summary.json sealed with the set id
+    and the digests of the other two (:func:`drakerelax.io.read_result.seal`), so a
+    reader can tell a set from a mix of two."""
+    from drakerelax.io.read_result import seal
+
+    texts = {"trajectory.csv": trajectory_csv(result), "via_points.json": via_points_json(result)}
+    return {**texts, "summary.json": strict_json(seal(summary(result), texts))}
+
+
 def save(result, out_dir):
     """Write summary.json, trajectory.csv and via_points.json into ``out_dir``, as one
     set: after any interruption the folder holds all three old files or all three new
     ones (:func:`drakerelax.io.files.write_set`)."""
     out_dir = Path(out_dir)
-    write_set(
-        out_dir,
-        {
-            "trajectory.csv": trajectory_csv(result),
-            "via_points.json": via_points_json(result),
-            "summary.json": strict_json(summary(result)),
-        },
-    )
+    write_set(out_dir, result_files(result))
     return out_dir

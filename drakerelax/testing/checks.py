@@ -27,13 +27,14 @@ This module is layer 5: it may import everything, and changes nothing.
 """
 
 import csv
-import json
 from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 from drakerelax.check.limits import check_limits
+from drakerelax.errors import DrakeRelaxError
+from drakerelax.io.read_result import read_result
 from drakerelax.testing.report import CheckReport, Clearance, Finding, ViaPointCheck
 
 #: Relative slack on the velocity and acceleration limits for the finite differences.
@@ -171,6 +172,10 @@ def _violation_finding(v):
     )
 
 
+def _relative(value, reference):
+    return f"{100 * (value / reference - 1):+.1f} %" if reference else "reported as 0"
+
+
 def check_result(scenario, out_dir):
     """Re-derive a saved result from its files and the robot model.
 
@@ -194,14 +199,15 @@ def check_result(scenario, out_dir):
     """
     scenario = _load_scenario(scenario)
     out_dir = Path(out_dir)
-    for name in _FILES:
-        if not (out_dir / name).is_file():
-            raise AssertionError(f"{out_dir / name}: missing (write it with result.save(DIR))")
-    summary = json.loads((out_dir / "summary.json").read_text())
-    points = json.loads((out_dir / "via_points.json").read_text())
-    names, t, q, segment = read_trajectory_csv(out_dir / "trajectory.csv")
+    try:
+        saved = read_result(out_dir, mismatch="report")
+    except DrakeRelaxError as error:
+        raise AssertionError(str(error)) from None
+    summary, points = saved.summary, saved.via_points
+    names, t, q, segment = saved.joint_names, saved.t, saved.q, saved.segment
     robot = scenario.robot
-    findings, notes = [], []
+    findings = [Finding("file", saved.mismatch)] if saved.mismatch else []
+    notes = []
     if names != list(robot.joint_names):
         raise AssertionError(
             f"{out_dir / 'trajectory.csv'}: joints {', '.join(names)} are not the model's "
@@ -306,7 +312,7 @@ def check_result(scenario, out_dir):
                 Finding(
                     "cost",
                     f"{cost_name} re-derived from trajectory.csv: {cost:.6g} {units}{where}, "
-                    f"summary.json reports {reported:.6g} ({100 * (cost / reported - 1):+.1f} %, "
+                    f"summary.json reports {reported:.6g} ({_relative(cost, reported)}, "
                     f"tolerance {100 * COST_RTOL:g} %)",
                     cost_at[0] if cost_at else None,
                     cost_at[1] if cost_at else None,

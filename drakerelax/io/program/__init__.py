@@ -12,6 +12,8 @@ from drakerelax.errors import DrakeRelaxError
 from drakerelax.io.files import write_atomically
 from drakerelax.io.program import ros2, urscript
 from drakerelax.io.program.saved import SampledProgram, SavedTrajectory
+from drakerelax.io.read_result import FILES
+from drakerelax.io.targets import check_output_file
 
 #: Export formats: name -> module with ``render(program)``, ``DEFAULT_NAME`` and
 #: ``DEFAULT_RATE_HZ`` (None: the saved file's rate).
@@ -34,28 +36,37 @@ def render(saved, format, rate_hz=None):
         raise DrakeRelaxError(str(error)) from None
 
 
-def export(out_dir, format, rate_hz=None, out=None):
+def export(out_dir, format, rate_hz=None, out=None, force=True):
     """Export the saved result in ``out_dir`` to ``out`` (default: ``out_dir /
-    <the format's DEFAULT_NAME>``; a folder gets that name inside it). Returns the path."""
+    <the format's DEFAULT_NAME>``; a folder gets that name inside it). Returns the path.
+
+    The target may not be a symlink, device, FIFO or one of the result's own files, and
+    replaces an existing file only with ``force`` (:mod:`drakerelax.io.targets`)."""
     module = _format(format)
+    path = _target(Path(out) if out else Path(out_dir), module.DEFAULT_NAME)
+    sources = [Path(out_dir) / name for name in (*FILES, "scenario.yaml")]
+    check_output_file(path, force=force, sources=sources)
     text = render(SavedTrajectory.read(out_dir), format, rate_hz)
-    return write_export(text, Path(out) if out else Path(out_dir), module.DEFAULT_NAME)
+    write_atomically(path, text)
+    return path
 
 
 def export_result(result, path, format, rate_hz=None):
     """Export a :class:`~drakerelax.search.results.Result` through the very files ``save``
     writes (rendered in memory): the same text as ``save`` then ``export``."""
-    from drakerelax.io.outputs import summary, trajectory_csv
+    from drakerelax.io.outputs import strict_json, summary, trajectory_csv
 
     module = _format(format)
-    saved = SavedTrajectory(trajectory_csv(result), json.loads(json.dumps(summary(result))))
+    saved = SavedTrajectory(trajectory_csv(result), json.loads(strict_json(summary(result))))
     return write_export(render(saved, format, rate_hz), Path(path), module.DEFAULT_NAME)
 
 
-def write_export(text, path, default_name):
-    path = Path(path)
-    if path.is_dir():
-        path = path / default_name
+def _target(path, default_name):
+    return path / default_name if path.is_dir() and not path.is_symlink() else path
+
+
+def write_export(text, path, default_name, force=True):
+    path = check_output_file(_target(Path(path), default_name), force=force)
     write_atomically(path, text)
     return path
 

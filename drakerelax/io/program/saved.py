@@ -8,17 +8,21 @@ starts and ends at rest), so positions on the file's own grid are the file's val
 velocities and accelerations are second-order accurate in the sample period.
 """
 
-import csv
-import io as _io
-import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 from drakerelax.errors import DrakeRelaxError
+from drakerelax.io.read_result import (
+    REQUIRED,
+    check_summary,
+    parse_trajectory_csv,
+    read_result,
+    segments_of,
+)
+from drakerelax.limits import MAX_SAMPLES
 
 
 @dataclass
@@ -48,23 +52,14 @@ class SavedTrajectory:
     """
 
     def __init__(self, csv_text, summary):
-        rows = list(csv.reader(_io.StringIO(csv_text)))
-        if not rows or rows[0][:1] != ["t"] or len(rows) < 5:
-            raise DrakeRelaxError("trajectory.csv: expected a header 't,<joints>' and rows")
-        header = rows[0]
-        has_segment = header[-1] == "segment"
-        self.joint_names = header[1:-1] if has_segment else header[1:]
-        width = len(self.joint_names) + 1
-        try:
-            data = np.array([r[:width] for r in rows[1:]], dtype=float)
-        except ValueError as error:
-            raise DrakeRelaxError(f"trajectory.csv: not a number: {error}") from None
-        self.t, self.q = data[:, 0], data[:, 1:]
+        summary = check_summary(summary, "summary.json", required=REQUIRED[:2])
+        self._init(summary, *parse_trajectory_csv(csv_text, summary))
+
+    def _init(self, summary, names, t, q, segment):
+        self.joint_names, self.t, self.q = names, t, q
         self.scenario = summary.get("scenario", "scenario")
         self.sample_rate_hz = float(summary["sample_rate_hz"])
-        self.segments = summary.get("segments") or [
-            {"name": "motion", "start_s": 0.0, "duration_s": float(summary["duration_s"])}
-        ]
+        self.segments = segments_of(summary)
         self.duration = float(self.t[-1])
         eps = 1e-9 * max(1.0, self.duration)
         self._splines = []
@@ -78,15 +73,12 @@ class SavedTrajectory:
 
     @classmethod
     def read(cls, out_dir):
-        """The saved result in ``out_dir`` (trajectory.csv and summary.json)."""
-        out_dir = Path(out_dir)
-        for name in ("trajectory.csv", "summary.json"):
-            if not (out_dir / name).is_file():
-                raise DrakeRelaxError(
-                    f"{out_dir / name}: not found (write it with optimize --out {out_dir})"
-                )
-        summary = json.loads((out_dir / "summary.json").read_text())
-        return cls((out_dir / "trajectory.csv").read_text(), summary)
+        """The saved result in ``out_dir`` (trajectory.csv and summary.json, validated by
+        :func:`drakerelax.io.read_result.read_result`)."""
+        saved = read_result(out_dir, via_points=False)
+        out = cls.__new__(cls)
+        out._init(saved.summary, saved.joint_names, saved.t, saved.q, saved.segment)
+        return out
 
     def evaluate(self, t):
         """q, q̇, q̈ at times ``t`` (N,): each of shape (N, nq)."""
@@ -107,6 +99,11 @@ class SavedTrajectory:
         if not (rate > 0 and math.isfinite(rate)):
             raise DrakeRelaxError(f"--rate: must be a positive number of Hz, got {rate_hz}")
         count = self.duration * rate
+        if count > MAX_SAMPLES:
+            raise DrakeRelaxError(
+                f"--rate: {rate:g} Hz over {self.duration:.6g} s makes {count:.3g} points, "
+                f"more than {MAX_SAMPLES:,}"
+            )
         n = int(math.floor(count + 1e-9))
         k = np.arange(n + 1)
         t = k / rate
