@@ -435,7 +435,7 @@ SUMMARY_FIELDS = {
     "scenario": check_name,
     "method": check_name,
     "cost_name": _cost_name,
-    "units": lambda v, w, k: check_name(v, w, k) if v != "" else v,
+    "units": check_name,
     "initial_cost": _nullable(_non_negative),
     "cost": _non_negative,
     "iterations": _count,
@@ -471,6 +471,15 @@ def check_summary(summary, where, required=REQUIRED):
     for key, check in SUMMARY_FIELDS.items():
         if key in summary:
             check(summary[key], where, key)
+    if "cost_name" in summary and "units" in summary:
+        from drakerelax.evaluation.costs import COSTS
+
+        units = COSTS[summary["cost_name"]][1]
+        if summary["units"] != units:
+            raise ResultFileError(
+                f"{where}: units: {quote(summary['units'])}, the units of "
+                f"{summary['cost_name']} are {units}"
+            )
     rate, duration = summary["sample_rate_hz"], summary["duration_s"]
     if rate > MAX_RATE_HZ:
         raise ResultFileError(f"{where}: sample_rate_hz: {rate!r} Hz, more than {MAX_RATE_HZ:g}")
