@@ -11,6 +11,7 @@ from pydrake.math import RigidTransform
 from pydrake.planning import RobotDiagramBuilder
 
 from drakerelax.errors import ModelError
+from drakerelax.limits import quote
 from drakerelax.robot.analytic_ik import OrthoParallelIK
 from drakerelax.robot.chain import chain_poses, chain_positions, position_steps, serial_chain
 from drakerelax.robot.obstacles import add_obstacles
@@ -164,6 +165,14 @@ class Robot:
             for k in range(joint.num_positions()):
                 suffix = f"_{k}" if joint.num_positions() > 1 else ""
                 names[joint.position_start() + k] = joint.name() + suffix
+        for name in names:
+            # A name goes into trajectory.csv's header and into robot programs: no
+            # line break, control character or comma (the CSV's delimiter) may hide in it.
+            if not name.isprintable() or "," in name or len(name) > 200:
+                raise ModelError(
+                    f"robot.model: joint name {quote(name)} holds a line break, a control "
+                    "character or a comma (or is longer than 200 characters)"
+                )
         return names
 
     def check_joint_vector(self, key, values, positive=False):

@@ -178,6 +178,10 @@ class _Reader:
         if not isinstance(node, yaml.ScalarNode) or node.tag not in _SCALAR_TAGS[tp]:
             raise ScenarioError(f"{where}: expected a {_type_name(tp)}, got {_shown(node)}")
         if tp is str:
+            if not node.value.isprintable():  # names go into files and robot programs
+                raise ScenarioError(
+                    f"{where}: {quote(node.value)} holds a line break or a control character"
+                )
             return node.value
         try:
             value = self.scalars.construct_object(node)

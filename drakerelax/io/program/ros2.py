@@ -12,10 +12,16 @@ a number and not a string)::
 t = k / rate, computed from the integer k. Positions in rad (m for prismatic joints),
 velocities in rad/s, accelerations in rad/s²; ``effort`` is empty (not commanded).
 The same points are the ``trajectory`` of a ``control_msgs/action/FollowJointTrajectory``
-goal.
+goal. The header and the joint names go through PyYAML's emitter (``safe_dump``), which
+quotes and escapes any name; the points are numbers only; the leading comment is
+escaped to printable ASCII.
 """
 
 import math
+
+import yaml
+
+from drakerelax.io.program.text import comment_text
 
 #: File name ``drakerelax export`` writes into OUT_DIR by default.
 DEFAULT_NAME = "trajectory.ros2.yaml"
@@ -47,22 +53,21 @@ def _flow(values):
     return "[" + ", ".join(yaml_float(v) for v in values) + "]"
 
 
-def _quoted(name):
-    return "'" + str(name).replace("'", "''") + "'"
-
-
 def render(program, frame_id=""):
     """The JointTrajectory YAML of a :class:`~drakerelax.io.program.saved.SampledProgram`."""
+    segments = ", ".join(s["name"] for s in program.segments)
+    head = yaml.safe_dump(
+        {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": str(frame_id)},
+         "joint_names": [str(n) for n in program.joint_names]},
+        sort_keys=False, default_flow_style=None, width=1 << 30, allow_unicode=False,
+    )  # fmt: skip
     lines = [
-        f"# trajectory_msgs/msg/JointTrajectory from drakerelax: {program.scenario}, "
-        f"{len(program.t)} points at {program.rate_hz:g} Hz, "
-        f"{program.t[-1]:.6g} s ({', '.join(s['name'] for s in program.segments)})",
-        "header:",
-        "  stamp:",
-        "    sec: 0",
-        "    nanosec: 0",
-        f"  frame_id: {_quoted(frame_id)}",
-        "joint_names: [" + ", ".join(_quoted(n) for n in program.joint_names) + "]",
+        comment_text(
+            f"# trajectory_msgs/msg/JointTrajectory from drakerelax: {program.scenario}, "
+            f"{len(program.t)} points at {program.rate_hz:g} Hz, "
+            f"{program.t[-1]:.6g} s ({segments})"
+        ),
+        *head.rstrip("\n").split("\n"),
         "points:",
     ]
     for i in range(len(program.t)):

@@ -8,9 +8,13 @@ elbow, wrist_1, wrist_2, wrist_3); the program says so in a comment. ``servoj`` 
 called once per control period ``1 / rate`` (e-Series: 500 Hz, the default; CB3: 125 Hz)
 with t equal to that period, so each call blocks for one period and the robot follows
 the samples in real time; ``lookahead_time`` and ``gain`` are URScript's defaults.
+Names appear only in comments, escaped to printable ASCII
+(:func:`~drakerelax.io.program.text.comment_text`).
 """
 
 import math
+
+from drakerelax.io.program.text import comment_text
 
 #: File name ``drakerelax export`` writes into OUT_DIR by default.
 DEFAULT_NAME = "program.script"
@@ -36,12 +40,16 @@ def render(program):
     if nq != 6:
         raise ValueError(f"urscript: a UR arm has 6 joints, the trajectory has {nq}")
     dt = 1.0 / program.rate_hz
+    segments = ", ".join(s["name"] for s in program.segments)
     lines = [
-        f"# URScript from drakerelax: {program.scenario}, {len(program.t)} configurations "
-        f"at {program.rate_hz:g} Hz, {program.t[-1]:.6g} s "
-        f"({', '.join(s['name'] for s in program.segments)})",
+        comment_text(
+            f"# URScript from drakerelax: {program.scenario}, {len(program.t)} configurations "
+            f"at {program.rate_hz:g} Hz, {program.t[-1]:.6g} s ({segments})"
+        ),
         "# Joint angles in rad, in the scenario's joint order, which must be the UR's",
-        "# base, shoulder, elbow, wrist 1, wrist 2, wrist 3: " + ", ".join(program.joint_names),
+        comment_text(
+            "# base, shoulder, elbow, wrist 1, wrist 2, wrist 3: " + ", ".join(program.joint_names)
+        ),
         f"def {_NAME}():",
         f"  dt = {repr(dt)}",
         f"  lookahead_time = {LOOKAHEAD_TIME!r}",
