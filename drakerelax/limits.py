@@ -26,6 +26,8 @@ MAX_INTEGER = 2**53
 #: Joint velocity, acceleration and jerk limits below this are refused: they make every
 #: motion infinitely slow (and the speed envelope infinite).
 MIN_JOINT_LIMIT = 1e-6
+#: Motion laws shorter than this (s) are refused: their derivatives scale as 1/T³.
+MIN_DURATION_S = 1e-6
 #: A value quoted in a message is cut to this many characters.
 MAX_QUOTED = 100
 #: A whole message is cut to this many characters.

@@ -62,6 +62,7 @@ def make_bases(folder):
     import drakerelax as dr
 
     text = small_carm_yaml(duration=2.0).replace("sample_rate_hz: 250", "sample_rate_hz: 100")
+    Path(folder).mkdir(parents=True, exist_ok=True)
     (Path(folder) / "scenario.yaml").write_text(text)
     scenario = dr.load_scenario(Path(folder) / "scenario.yaml")
     bases = {}

@@ -13,14 +13,22 @@ import dataclasses
 import numpy as np
 
 from drakerelax.errors import MotionLawError, positive
+from drakerelax.limits import MIN_DURATION_S
 
 #: How far below zero the speed ṡ may dip (1/s) before a law counts as not monotone.
 _MONOTONE_TOL = 1e-12
 
 
 def check_duration(duration, where):
-    """``duration`` as a float, if it is finite and > 0 (``where.duration`` at fault)."""
-    return positive(duration, f"{where}.duration", MotionLawError)
+    """``duration`` as a float, if it is finite and at least :data:`MIN_DURATION_S`
+    (``where.duration`` at fault): a law's derivatives scale as 1/T³, which a denormal
+    T (5e-324) makes infinite or a division by zero."""
+    duration = positive(duration, f"{where}.duration", MotionLawError)
+    if duration < MIN_DURATION_S:
+        raise MotionLawError(
+            f"{where}.duration: {duration!r} s is too short (at least {MIN_DURATION_S:g} s)"
+        )
+    return duration
 
 
 class MotionLaw:

@@ -203,10 +203,24 @@ def build_base_region(spec):
     return low, high, yaw
 
 
+def check_placement_seed(seed):
+    """The Halton scrambling's seed: an integer in [0, 2³²) (numpy's seeds are ≥ 0)."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
+        raise ScenarioError(f"placement.seed: must be an integer in [0, 2^32), got {quote(seed)}")
+    return seed
+
+
 def check_placement(spec):
-    """``placement`` checked (it needs ``robot.base_region``); the spec or None."""
+    """``placement`` checked (it needs ``robot.base_region``); the spec or None. A
+    ``robot.base_region`` without ``placement`` is an error: the region would be
+    ignored without a word."""
     p = spec.placement
     if p is None:
+        if spec.robot.base_region is not None:
+            raise ScenarioError(
+                "robot.base_region: given without placement: (add placement: {} to search "
+                "the base pose in it, or remove base_region)"
+            )
         return None
     if spec.robot.base_region is None:
         raise ScenarioError("placement: needs robot.base_region (where the base may stand)")
@@ -219,6 +233,7 @@ def check_placement(spec):
         raise ScenarioError(
             f"placement.samples: must be in [1, {MAX_PLACEMENT_SAMPLES}], got {p.samples}"
         )
+    check_placement_seed(p.seed)
     if p.max_evaluations < 1:
         raise ScenarioError(f"placement.max_evaluations: must be ≥ 1, got {p.max_evaluations}")
     if not 0 <= p.refine_rounds <= 20:

@@ -174,6 +174,18 @@ def region_samples(low, high, yaw_deg, count, seed):
     return poses
 
 
+def distinct_poses(poses, stages):
+    """``poses`` and their ``stages`` without repeats (the first kept): a region whose
+    coordinates are all fixed, or a reference pose that a sample repeats, runs once."""
+    seen, kept = set(), []
+    for pose, stage in zip(poses, stages):
+        key = tuple(np.round(np.asarray(pose, float), 9))
+        if key not in seen:
+            seen.add(key)
+            kept.append((pose, stage))
+    return [p for p, _ in kept], [s for _, s in kept]
+
+
 def submit_all(executor, tasks):
     """Submit ``(yaml, base_dir, budget, warm_u)`` tasks; their result dicts in order."""
     from drakerelax.search.placement.screen import evaluate_placement

@@ -7,11 +7,13 @@ import time
 import numpy as np
 
 from drakerelax.errors import ScenarioError
+from drakerelax.scenario.build import check_placement_seed
 from drakerelax.search.placement.poses import (
     DURATION_STEP,
     Placement,
     SequentialExecutor,
     as_executor,
+    distinct_poses,
     placed_spec,
     region_samples,
     round_up_duration,
@@ -58,6 +60,7 @@ def place(scenario, *, executor=None, objective=None, samples=None, seed=None, p
     settings.objective = objective or settings.objective
     settings.samples = samples or settings.samples
     settings.seed = settings.seed if seed is None else seed
+    check_placement_seed(settings.seed)
     objective = settings.objective
     low, high, yaw = scenario.base_region
     base_dir = str(scenario.base_dir)
@@ -87,6 +90,9 @@ def place(scenario, *, executor=None, objective=None, samples=None, seed=None, p
         if np.all(own >= lower - 1e-12) and np.all(own <= upper + 1e-12):
             poses.insert(0, own)
             stages.insert(0, "reference")
+        poses, stages = distinct_poses(poses, stages)
+        if len(poses) == 1 and settings.samples > 1:
+            notes.append("placement: robot.base_region holds a single pose; it was run once")
         outcomes = submit_all(executor, [task(p) for p in poses])
         for pose, stage, values in zip(poses, stages, outcomes):
             p = record(pose, stage, values)
