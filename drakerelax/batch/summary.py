@@ -53,7 +53,8 @@ def _plot_png(rows):
     matplotlib.use("agg", force=False)
     from matplotlib.figure import Figure
 
-    ok = [r for r in rows if r["status"] in ("done", "skipped")]
+    # Only rows with a finite cost: a finished folder may hold any summary.json.
+    ok = [r for r in rows if r["status"] in ("done", "skipped") and _number(r["cost"])]
     if not ok:
         return None
     figure = Figure(figsize=(6.4, 3.6), layout="constrained")
@@ -75,12 +76,15 @@ def _plot_png(rows):
     else:
         axes.bar(range(len(ok)), [float(r["cost"]) for r in ok])
         axes.set_xticks(range(len(ok)), [r["task"][:24] for r in ok], rotation=30, ha="right")
-    units = ok[0]["units"]
+    units = str(ok[0]["units"])
     axes.set_ylabel(f"cost ({units})" if units else "cost")
     axes.set_yscale("log" if all(float(r["cost"]) > 0 for r in ok) else "linear")
     axes.grid(True, alpha=0.3)
     stream = io.BytesIO()
-    figure.savefig(stream, format="png", dpi=100)
+    import numpy as np
+
+    with np.errstate(over="ignore"):  # a cost near the float limit on a log axis
+        figure.savefig(stream, format="png", dpi=100)
     return stream.getvalue()
 
 

@@ -14,15 +14,18 @@ A task ships its scenario as YAML text and rebuilds it in the worker (Drake obje
 not pickle); the worker returns the files' texts and this process writes them, so the
 workers need no shared file system -- only the same drakerelax, and the files a
 relative ``robot.model`` names at the same path. A task that fails records its one-line
-error in the summary and the others go on. A task whose folder already holds a complete
-``summary.json`` is finished and skipped, so re-running the same command resumes. On
-Ctrl-C the pending tasks are cancelled, the finished ones are kept and summarised, and
-the client (and a cluster started here) is closed.
+error in the summary and the others go on; a bad value of a sweep is one error row
+beside the good values' tasks. A task whose folder holds a complete ``summary.json``
+and, in ``task.json``, the hash of the same scenario text, method and settings
+(:func:`task_key`) is finished and skipped, so re-running the same command resumes and
+a changed task runs again. ``task_time_budget_s`` limits each task
+(:mod:`drakerelax.batch.running`). On Ctrl-C the pending tasks are cancelled, the
+finished ones are kept and summarised, and the client (and a cluster started here) is
+closed.
 """
 
 import json
 import math
-import os
 import re
 import time
 from dataclasses import dataclass, field
@@ -30,8 +33,11 @@ from pathlib import Path
 
 from drakerelax.batch.summary import write_summaries
 from drakerelax.errors import DrakeRelaxError
-from drakerelax.io import recover, write_set
+from drakerelax.io import recover
 from drakerelax.limits import one_line
+
+#: The file of a task's folder that records its :func:`task_key`.
+TASK_FILE = "task.json"
 
 
 @dataclass(frozen=True)
@@ -79,10 +85,11 @@ def tasks_of(scenarios):
     tasks, names = [], set()
     for source in scenarios:
         stem = Path(str(source)).stem or "scenario"
+        unreadable, unusable = [], []  # sweep values: not numbers; numbers the key refuses
         try:
             path = scenario_path(source)
-            spec = load_spec(path)
-            variants = sweep_variants(spec)
+            spec = load_spec(path, bad_sweep_values=unreadable)
+            variants = sweep_variants(spec, errors=unusable)
             base_dir = str(path.resolve().parent)
         except DrakeRelaxError as error:
             tasks.append(Task(_unique(stem, names), str(source), error=one_line(error, 300)))
@@ -91,7 +98,33 @@ def tasks_of(scenarios):
             parameter, value = label.split("=", 1) if label else ("", "")
             name = _unique(_slug(variant.name + (f"_{parameter}={value}" if label else "")), names)
             tasks.append(Task(name, str(source), parameter, value, dump_spec(variant), base_dir))
+        key = spec.sweep.key if spec.sweep else ""
+        bad = [(f"{key}={text}", message) for _, text, message in unreadable] + unusable
+        for label, message in bad:  # one error row per bad value, beside the good ones
+            parameter, value = label.split("=", 1)
+            name = _unique(_slug(f"{spec.name}_{label}"), names)
+            tasks.append(Task(name, str(source), parameter, value, error=one_line(message, 300)))
     return tasks
+
+
+def task_key(task, method=None, iterations=None, time_budget_s=None, task_time_budget_s=None):
+    """What a task's result depends on, hashed: its scenario text (the swept value filled
+    in, the model path made absolute by the worker), the method and the run settings.
+    A finished folder is skipped only when its recorded key is this one."""
+    import hashlib
+
+    settings = json.dumps(
+        {
+            "scenario": task.text,
+            "base_dir": task.base_dir,
+            "method": method,
+            "iterations": iterations,
+            "time_budget_s": time_budget_s,
+            "task_time_budget_s": task_time_budget_s,
+        },
+        sort_keys=True,
+    )
+    return hashlib.sha256(settings.encode()).hexdigest()
 
 
 def _slug(text):
@@ -108,7 +141,7 @@ def _unique(name, names):
     return candidate
 
 
-def run_task(text, base_dir, method=None, iterations=None, time_budget_s=None):
+def run_task(text, base_dir, method=None, iterations=None, time_budget_s=None, key=""):
     """Worker side of one task: build the scenario from its YAML, optimise it, render
     the three output files; returns ``{"files": {name: text}, "task_time_s"}`` or
     ``{"error": one line, "task_time_s"}``."""
@@ -123,6 +156,7 @@ def run_task(text, base_dir, method=None, iterations=None, time_budget_s=None):
         result = optimize(scenario, method, iterations=iterations, time_budget_s=time_budget_s)
         files = {
             "scenario.yaml": dump_spec(with_absolute_model(parse_spec(text), base_dir)),
+            TASK_FILE: json.dumps({"key": key}) + "\n",
             **result_files(result),
         }
     except DrakeRelaxError as error:
@@ -130,29 +164,40 @@ def run_task(text, base_dir, method=None, iterations=None, time_budget_s=None):
     return {"files": files, "task_time_s": time.perf_counter() - started}
 
 
-def _warm():
-    """Import what a task runs (Drake among it) in a worker before the first task."""
-    import drakerelax.scenario.build  # noqa: F401
-    import drakerelax.search.driver  # noqa: F401
+def finished_summary(folder, key=None):
+    """The summary of a finished task in ``folder``, or None: its summary.json parses
+    (strict JSON, size-limited) to an object and, when ``key`` is given, the folder's
+    :data:`TASK_FILE` records that key (:func:`task_key`): a task whose scenario, method
+    or settings changed runs again."""
+    from drakerelax.io.read_result import MAX_JSON_BYTES, _read_bytes, parse_json
 
-    return os.getpid()
-
-
-def finished_summary(folder):
-    """The summary of a finished task (a complete summary.json in ``folder``), or None."""
     folder = Path(folder)
-    path = folder / "summary.json"
-    if not path.is_file():
+    if not (folder / "summary.json").is_file():
         return None
     try:
         recover(folder)  # a set whose commit was interrupted is completed first
-        data = json.loads(path.read_text())
-    except (OSError, ValueError, DrakeRelaxError):
+        if key is not None:
+            recorded = parse_json(_read_bytes(folder / TASK_FILE, 4096), folder / TASK_FILE)
+            if not isinstance(recorded, dict) or recorded.get("key") != key:
+                return None
+        data = parse_json(_read_bytes(folder / "summary.json", MAX_JSON_BYTES), folder)
+    except (OSError, DrakeRelaxError):
         return None
     return data if isinstance(data, dict) and "cost" in data else None
 
 
-def _row(task, status, data=None, error="", task_time_s=math.nan):
+def _number(value):
+    """A summary's number for the table: NaN for anything that is no finite number."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return math.nan
+    return float(value) if math.isfinite(value) else math.nan
+
+
+def _text(value, limit=100):
+    return one_line(value, limit) if isinstance(value, str) else ""
+
+
+def row_of(task, status, data=None, error="", task_time_s=math.nan):
     data = data or {}
     return {
         "task": task.name,
@@ -160,49 +205,20 @@ def _row(task, status, data=None, error="", task_time_s=math.nan):
         "parameter": task.parameter,
         "value": task.value,
         "status": status,
-        "cost": data.get("cost", math.nan),
-        "initial_cost": data.get("initial_cost", math.nan),
-        "units": data.get("units", ""),
-        "feasible": data.get("feasible", ""),
-        "duration_s": data.get("duration_s", math.nan),
-        "min_duration_s": data.get("min_duration_s", math.nan),
-        "envelope_margin": data.get("envelope_margin", math.nan),
-        "evaluations": data.get("evaluations", ""),
-        "wall_time_s": data.get("wall_time_s", math.nan),
+        # Any finished folder may be read here (edited, or written by another version):
+        # every value is coerced to what the table shows.
+        "cost": _number(data.get("cost")),
+        "initial_cost": _number(data.get("initial_cost")),
+        "units": _text(data.get("units")),
+        "feasible": data.get("feasible") if isinstance(data.get("feasible"), bool) else "",
+        "duration_s": _number(data.get("duration_s")),
+        "min_duration_s": _number(data.get("min_duration_s")),
+        "envelope_margin": _number(data.get("envelope_margin")),
+        "evaluations": e if isinstance(e := data.get("evaluations"), int) else "",
+        "wall_time_s": _number(data.get("wall_time_s")),
         "task_time_s": task_time_s,
         "error": error,
     }
-
-
-class _Cluster:
-    """The client of a batch: given, by address, or on a LocalCluster started here (and
-    then closed here)."""
-
-    def __init__(self, client=None, scheduler=None, workers=None, dashboard=False):
-        from distributed import Client, LocalCluster
-
-        self.cluster = None
-        self.own_client = client is None
-        if client is not None:
-            self.client = client
-        elif scheduler:
-            self.client = Client(scheduler)
-        else:
-            self.cluster = LocalCluster(
-                n_workers=workers or os.cpu_count() or 1,
-                threads_per_worker=1,  # Drake's solvers and numpy: one task per core
-                processes=True,
-                dashboard_address=":8787" if dashboard else None,
-            )
-            self.client = Client(self.cluster)
-        self.client.run(_warm)
-        self.workers = len(self.client.scheduler_info().get("workers", {}))
-
-    def close(self):
-        if self.own_client:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
 
 
 def batch(
@@ -215,6 +231,7 @@ def batch(
     method=None,
     iterations=None,
     time_budget_s=None,
+    task_time_budget_s=None,
     dashboard=False,
     progress=None,
 ):
@@ -234,6 +251,10 @@ def batch(
         An open client to use (left open).
     method, iterations, time_budget_s : optional
         As for :func:`drakerelax.optimize`, for every task.
+    task_time_budget_s : float, optional
+        Each task's time limit (s): its search stops at that budget with the best path
+        so far, and a task still running at twice the budget plus a minute is recorded as
+        an error and cancelled (its worker restarted when the cluster is this batch's).
     dashboard : bool
         Serve the LocalCluster's dashboard on :8787 (off by default).
     progress : callable, optional
@@ -246,69 +267,45 @@ def batch(
     started = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    if task_time_budget_s is not None and not (
+        math.isfinite(task_time_budget_s) and task_time_budget_s > 0
+    ):
+        raise DrakeRelaxError(
+            f"--task-time-budget: must be a positive number of seconds, got {task_time_budget_s}"
+        )
+    if task_time_budget_s is not None:
+        time_budget_s = min(time_budget_s or math.inf, task_time_budget_s)
     tasks = tasks_of(scenarios)
     rows = {}
     pending = []
     for task in tasks:
         if task.error:
-            rows[task.name] = _row(task, "error", error=task.error)
+            rows[task.name] = row_of(task, "error", error=task.error)
             continue
-        data = finished_summary(out / task.name)
+        key = task_key(task, method, iterations, time_budget_s, task_time_budget_s)
+        data = finished_summary(out / task.name, key)
         if data is not None:
-            rows[task.name] = _row(task, "skipped", data)
+            rows[task.name] = row_of(task, "skipped", data)
         else:
-            pending.append(task)
+            pending.append((task, key))
     result = BatchResult(out, [], workers=0)
     cluster = None
     try:
         if pending:
-            cluster = _Cluster(client, scheduler, workers, dashboard)
+            from drakerelax.batch.running import Cluster, run_pending
+
+            cluster = Cluster(client, scheduler, workers, dashboard)
             result.workers = cluster.workers
-            _run_pending(
-                cluster.client, pending, out, rows, method, iterations, time_budget_s, progress
-            )
+            settings = (method, iterations, time_budget_s)
+            run_pending(cluster, pending, out, rows, settings, task_time_budget_s, progress)
     except KeyboardInterrupt:
         result.interrupted = True
     finally:
         if cluster is not None:
             cluster.close()
         for task in tasks:
-            rows.setdefault(task.name, _row(task, "not run"))
+            rows.setdefault(task.name, row_of(task, "not run"))
         result.rows = [rows[task.name] for task in tasks]
         result.wall_time_s = time.perf_counter() - started
         write_summaries(result)
     return result
-
-
-def _run_pending(client, pending, out, rows, method, iterations, time_budget_s, progress):
-    from distributed import as_completed
-
-    futures = {}
-    for task in pending:
-        future = client.submit(
-            run_task, task.text, task.base_dir, method, iterations, time_budget_s, pure=False
-        )
-        futures[future] = task
-    try:
-        for future in as_completed(list(futures)):
-            task = futures[future]
-            try:
-                outcome = future.result()
-            except Exception as error:  # a worker lost, an unexpected failure in the task
-                outcome = {"error": one_line(f"{type(error).__name__}: {error}", 300)}
-            if "files" in outcome:
-                write_set(out / task.name, outcome["files"])
-                data = json.loads(outcome["files"]["summary.json"])
-                rows[task.name] = _row(task, "done", data, task_time_s=outcome["task_time_s"])
-            else:
-                rows[task.name] = _row(
-                    task,
-                    "error",
-                    error=outcome["error"],
-                    task_time_s=outcome.get("task_time_s", math.nan),
-                )
-            if progress:
-                progress(rows[task.name])
-    except KeyboardInterrupt:
-        client.cancel([f for f in futures if not f.done()])
-        raise

@@ -28,6 +28,13 @@ def add_parser(sub):
     bat.add_argument("--iterations", type=int, default=None, help="iterations of the method")
     bat.add_argument("--time-budget", type=float, default=None, help="wall-time budget per task, s")
     bat.add_argument(
+        "--task-time-budget",
+        type=float,
+        default=None,
+        help="time limit per task, s: its search stops there with the best path so far, "
+        "and a task still running at twice that plus a minute is cancelled (an error row)",
+    )
+    bat.add_argument(
         "--dashboard", action="store_true", help="serve the local cluster's dashboard on :8787"
     )
     bat.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -55,6 +62,7 @@ def run(args):
         method=args.method,
         iterations=args.iterations,
         time_budget_s=args.time_budget,
+        task_time_budget_s=args.task_time_budget,
         dashboard=args.dashboard,
         progress=line,
     )

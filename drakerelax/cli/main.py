@@ -59,7 +59,7 @@ def main(argv=None):
 
         with output_lock(out) if out else contextlib.nullcontext():
             code = args.func(args)
-        if received:
+        if received and code != 130:  # 130: the command said what it kept itself (batch)
             print(
                 f"drakerelax: interrupted ({received[0]}): the best result found so far "
                 "was saved" + (f" to {Path(out).resolve()}" if out else ""),

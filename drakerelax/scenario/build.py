@@ -270,9 +270,10 @@ def _sweep_target(spec, key):
     raise ScenarioError(f"sweep.key: {quote(key)} names a list entry, not a value")
 
 
-def check_sweep(spec):
+def check_sweep(spec, whole_numbers=True):
     """``sweep`` checked: the key names a number (``values``) or a list of numbers
-    (``vectors``) of this file; the spec or None."""
+    (``vectors``) of this file; the spec or None. ``whole_numbers=False`` leaves the
+    check that an integer key gets whole numbers to the caller, value by value."""
     sweep = spec.sweep
     if sweep is None:
         return None
@@ -293,15 +294,17 @@ def check_sweep(spec):
         raise ScenarioError(f"sweep.key: {sweep.key} is not a number or a list of numbers")
     if len(given) > MAX_SWEEP_VALUES:
         raise ScenarioError(f"sweep: {len(given)} values; at most {MAX_SWEEP_VALUES} are allowed")
-    if hint is int and any(v != int(v) for v in given):
+    if whole_numbers and hint is int and any(v != int(v) for v in given):
         raise ScenarioError(f"sweep.values: {sweep.key} takes whole numbers")
     return sweep
 
 
-def sweep_variants(spec):
+def sweep_variants(spec, errors=None):
     """The scenarios of a file's ``sweep``: ``[(label, spec), ...]``, one per value, each
-    without the sweep; ``[(None, spec)]`` for a file without one."""
-    sweep = check_sweep(spec)
+    without the sweep; ``[(None, spec)]`` for a file without one. With a list
+    ``errors``, a value that the key cannot take is appended there as ``(label,
+    message)`` instead of failing the whole sweep."""
+    sweep = check_sweep(spec, whole_numbers=errors is None)
     if sweep is None:
         return [(None, spec)]
     variants = []
@@ -309,6 +312,11 @@ def sweep_variants(spec):
         variant = copy.deepcopy(spec)
         variant.sweep = None
         node, name, hint = _sweep_target(variant, sweep.key)
+        if hint is int and not isinstance(value, list) and value != int(value):
+            errors.append(
+                (f"{sweep.key}={value:g}", f"sweep.values: {sweep.key} takes whole numbers")
+            )
+            continue
         if isinstance(value, list):
             value = [float(v) for v in value]
             text = "[" + ",".join(f"{v:g}" for v in value) + "]"

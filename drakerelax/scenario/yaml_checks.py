@@ -240,8 +240,9 @@ def _decode(data, where):
         ) from None
 
 
-def load_spec(path):
-    """Read a scenario file into a :class:`ScenarioSpec` (schema checks only)."""
+def load_spec(path, bad_sweep_values=None):
+    """Read a scenario file into a :class:`ScenarioSpec` (schema checks only);
+    ``bad_sweep_values`` as for :func:`parse_spec`."""
     path = Path(path)
     where = quote(str(path))[1:-1] if len(str(path)) <= 200 else quote(str(path))
     try:
@@ -257,11 +258,16 @@ def load_spec(path):
             data = stream.read(MAX_SCENARIO_BYTES + 1)
     except OSError as error:
         raise ScenarioError(f"{where}: cannot read: {error.strerror or error}") from None
-    return parse_spec(data, where=where)
+    return parse_spec(data, where=where, bad_sweep_values=bad_sweep_values)
 
 
-def parse_spec(text, where="scenario"):
+def parse_spec(text, where="scenario", bad_sweep_values=None):
     """Read scenario YAML (``str``, or ``bytes`` in UTF-8) into a :class:`ScenarioSpec`.
+
+    With a list ``bad_sweep_values``, an entry of ``sweep.values`` (``vectors``) that is
+    not a number (a list of numbers) is left out of the sweep and appended to that list
+    as ``(key, value text, message)``, so a batch runs the good values beside one error
+    row per bad one.
 
     Raises
     ------
@@ -286,12 +292,75 @@ def parse_spec(text, where="scenario"):
         loader.dispose()
     if node is None or (isinstance(node, yaml.ScalarNode) and node.tag == _TAG + "null"):
         raise ScenarioError(f"{where}: the file is empty")
+    if expanded_size(node) > MAX_YAML_NODES:
+        raise ScenarioError(
+            f"{where}: more than {MAX_YAML_NODES:,} YAML nodes with aliases expanded "
+            "(or an alias inside its own anchor)"
+        )
     if node.tag != _TAG + "map":
         raise ScenarioError(
             f"{where}: expected a mapping of scenario keys, got {_shown(node)} "
             f"(YAML tag {quote(node.tag, 60)})"
         )
+    if bad_sweep_values is not None:
+        _drop_bad_sweep_values(node, where, bad_sweep_values)
     return _Reader(where)._mapping(ScenarioSpec, node, "", root=True)
+
+
+def _drop_bad_sweep_values(root, where, bad):
+    """Take the unreadable entries out of the root's ``sweep.values`` / ``vectors``
+    (all of them stay when none is readable: the file's own error then says why)."""
+    sweep = next((v for k, v in root.value if getattr(k, "value", None) == "sweep"), None)
+    if not isinstance(sweep, yaml.MappingNode):
+        return
+    for key_node, items in sweep.value:
+        kind = getattr(key_node, "value", None)
+        if kind not in ("values", "vectors") or not isinstance(items, yaml.SequenceNode):
+            continue
+        tp = float if kind == "values" else list[float]
+        kept, dropped = [], []
+        for k, item in enumerate(items.value[:_MAX_LIST]):
+            try:
+                _Reader(where).read(tp, item, f"sweep.{kind}[{k}]")
+                kept.append(item)
+            except ScenarioError as error:
+                text = item.value if isinstance(item, yaml.ScalarNode) else "[...]"
+                dropped.append((kind, one_line(text, 40), str(error)))
+        if kept and dropped:
+            items.value = kept
+            bad.extend(dropped)
+
+
+def expanded_size(root):
+    """How many nodes the document has with every alias expanded, counted on the
+    composed graph (each distinct node once, its size reused wherever an alias points
+    at it), so an alias bomb is measured in time proportional to the file, not to its
+    expansion. A node that contains itself counts as unbounded."""
+    size, stack, open_ = {}, [(root, False)], set()
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if done:
+            open_.discard(key)
+            children = _children(node)
+            size[key] = min(1 + sum(size[id(c)] for c in children), MAX_YAML_NODES + 1)
+            continue
+        if key in size:
+            continue
+        if key in open_:
+            return MAX_YAML_NODES + 1  # recursive: an alias inside its own anchor
+        open_.add(key)
+        stack.append((node, True))
+        stack.extend((child, False) for child in _children(node) if id(child) not in size)
+    return size[id(root)]
+
+
+def _children(node):
+    if isinstance(node, yaml.SequenceNode):
+        return node.value
+    if isinstance(node, yaml.MappingNode):
+        return [item for pair in node.value for item in pair]
+    return ()
 
 
 def dump_spec(spec):
