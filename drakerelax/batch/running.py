@@ -100,7 +100,10 @@ def run_pending(cluster, pending, out, rows, settings, task_time_budget_s, progr
     waiting = set(futures)
     try:
         while waiting:
-            done, waiting = wait(list(waiting), timeout=1.0, return_when="FIRST_COMPLETED")
+            try:
+                done, waiting = wait(list(waiting), timeout=1.0, return_when="FIRST_COMPLETED")
+            except TimeoutError:  # nothing finished within the second: check the limits
+                done = set()
             waiting = set(waiting)
             for future in done:
                 task = futures[future]

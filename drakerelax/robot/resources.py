@@ -14,6 +14,7 @@ from pydrake.multibody.parsing import Parser
 
 from drakerelax.errors import ModelError
 from drakerelax.limits import MAX_MAGNITUDE, MAX_MODEL_BYTES, one_line, quote
+from drakerelax.robot.model_files import check_references, package_file, package_root
 
 PACKAGE_NAME = "drakerelax"
 #: The model formats Drake's parser reads (URDF, SDFormat; .xml for either or MJCF).
@@ -77,9 +78,10 @@ def resolve_model(model, relative_to=None):
     return resolved
 
 
-def check_model_file(path):
+def check_model_file(path, package_map=None, package_root=None):
     """Raise ModelError unless the model file is well-formed XML whose numbers are finite
-    and bounded, with lower ≤ upper in every joint limit.
+    and bounded, with lower ≤ upper in every joint limit, and whose meshes lie inside
+    their package or the model's folder (:mod:`drakerelax.robot.model_files`).
 
     The message names the file and the element, never the file's contents.
     """
@@ -96,6 +98,7 @@ def check_model_file(path):
     for parent in root.iter():
         for element in list(parent):
             _check_element(element, parent, name)
+    check_references(root, path, package_map, package_root)
 
 
 def _check_element(element, parent, name):
@@ -153,10 +156,12 @@ def add_model(plant, model, prefix=""):
     parser = Parser(plant, prefix) if prefix else Parser(plant)
     parser.package_map().Add(PACKAGE_NAME, str(models_dir()))
     try:
-        if model.startswith("package://"):
-            check_model_file(parser.package_map().ResolveUrl(model))
+        if model.startswith("package://"):  # confined to its package, its size bounded
+            packages = parser.package_map()
+            path = package_file(packages, model)
+            check_model_file(path, packages, package_root(packages, model))
             return parser.AddModels(url=model)
-        check_model_file(model)
+        check_model_file(model, parser.package_map())
         return parser.AddModels(file_name=model)
     except ModelError:
         raise
