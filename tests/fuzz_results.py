@@ -386,6 +386,7 @@ def run_case(scenario, folder, files, structural, file, scenario_file=None):
     exception, or a message of several lines or without the file's name).
     """
     from drakerelax.errors import DrakeRelaxError
+    from drakerelax.evaluation.costs import COSTS
     from drakerelax.io.program import export
     from drakerelax.testing import check_result
 
@@ -420,7 +421,8 @@ def run_case(scenario, folder, files, structural, file, scenario_file=None):
     for format in ("ros2", "urscript"):
         target = Path(folder).parent / f"{Path(folder).name}.{format}"
         try:
-            export(folder, format, rate_hz=20, out=target, force=True)  # 40 points: cheap
+            # As ``drakerelax export`` calls it (with the cost registry); 40 points: cheap.
+            export(folder, format, rate_hz=20, out=target, force=True, costs=COSTS)
             outcome = ("exported", "")
             if structural and file in ("summary.json", "trajectory.csv"):
                 outcome = ("passed", "export accepted a malformed file")

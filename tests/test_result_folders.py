@@ -95,9 +95,12 @@ SEVEN = {
 @pytest.mark.parametrize("case", SEVEN)
 def test_the_seven_corruptions_reported_ok_before_are_one_line_errors(tmp_path, case):
     corrupt, message = SEVEN[case]
+    from drakerelax.evaluation.costs import COSTS
+    from drakerelax.io.read_result import check_cost_name
+
     folder = _write(tmp_path / "r", corrupt(_files()))
-    with pytest.raises(ResultFileError) as error:
-        read_result(folder)
+    with pytest.raises(ResultFileError) as error:  # what check and export read
+        check_cost_name(read_result(folder).summary, folder / "summary.json", COSTS)
     assert "\n" not in str(error.value)
     assert message in str(error.value), str(error.value)
 

@@ -29,6 +29,7 @@ def add_parser(sub):
 
 
 def run(args):
+    from drakerelax.evaluation.costs import COSTS
     from drakerelax.io.program import export
 
     if args.rate is not None and not (args.rate > 0 and math.isfinite(args.rate)):
@@ -37,6 +38,8 @@ def run(args):
         from drakerelax.io.targets import check_output_file
 
         check_output_file(args.out_file, force=args.force)  # a folder is refused too
-    path = export(args.out_dir, args.format, args.rate, args.out_file, force=args.force)
+    path = export(
+        args.out_dir, args.format, args.rate, args.out_file, force=args.force, costs=COSTS
+    )
     print(f"{args.format} program written to {Path(path).resolve()}")
     return 0

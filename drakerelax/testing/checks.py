@@ -34,7 +34,8 @@ from scipy.interpolate import CubicSpline
 
 from drakerelax.check.limits import check_limits
 from drakerelax.errors import DrakeRelaxError
-from drakerelax.io.read_result import read_result
+from drakerelax.evaluation.costs import COSTS
+from drakerelax.io.read_result import check_cost_name, read_result
 from drakerelax.testing.report import CheckReport, Clearance, Finding, ViaPointCheck
 
 #: Relative slack on the velocity and acceleration limits for the finite differences.
@@ -201,6 +202,7 @@ def check_result(scenario, out_dir):
     out_dir = Path(out_dir)
     try:
         saved = read_result(out_dir, mismatch="report")
+        check_cost_name(saved.summary, out_dir / "summary.json", COSTS)
     except DrakeRelaxError as error:
         raise AssertionError(str(error)) from None
     summary, points = saved.summary, saved.via_points

@@ -12,7 +12,7 @@ from drakerelax.errors import DrakeRelaxError
 from drakerelax.io.files import write_atomically
 from drakerelax.io.program import ros2, urscript
 from drakerelax.io.program.saved import SampledProgram, SavedTrajectory
-from drakerelax.io.read_result import FILES
+from drakerelax.io.read_result import FILES, check_cost_name
 from drakerelax.io.targets import check_output_file
 
 #: Export formats: name -> module with ``render(program)``, ``DEFAULT_NAME`` and
@@ -36,17 +36,22 @@ def render(saved, format, rate_hz=None):
         raise DrakeRelaxError(str(error)) from None
 
 
-def export(out_dir, format, rate_hz=None, out=None, force=True):
+def export(out_dir, format, rate_hz=None, out=None, force=True, costs=None):
     """Export the saved result in ``out_dir`` to ``out`` (default: ``out_dir /
     <the format's DEFAULT_NAME>``; a folder gets that name inside it). Returns the path.
 
     The target may not be a symlink, device, FIFO or one of the result's own files, and
-    replaces an existing file only with ``force`` (:mod:`drakerelax.io.targets`)."""
+    replaces an existing file only with ``force`` (:mod:`drakerelax.io.targets`). With
+    ``costs`` (the registry of :mod:`drakerelax.evaluation.costs`, which sits above this
+    layer), summary.json's ``cost_name`` and ``units`` must be a known cost's."""
     module = _format(format)
     path = _target(Path(out) if out else Path(out_dir), module.DEFAULT_NAME)
     sources = [Path(out_dir) / name for name in (*FILES, "scenario.yaml")]
     check_output_file(path, force=force, sources=sources)
-    text = render(SavedTrajectory.read(out_dir), format, rate_hz)
+    saved = SavedTrajectory.read(out_dir)
+    if costs is not None:
+        check_cost_name(saved.summary, Path(out_dir) / "summary.json", costs)
+    text = render(saved, format, rate_hz)
     write_atomically(path, text)
     return path
 

@@ -57,6 +57,7 @@ class SavedTrajectory:
 
     def _init(self, summary, names, t, q, segment):
         self.joint_names, self.t, self.q = names, t, q
+        self.summary = summary
         self.scenario = summary.get("scenario", "scenario")
         self.sample_rate_hz = float(summary["sample_rate_hz"])
         self.segments = segments_of(summary)
