@@ -78,7 +78,7 @@ def parse_trajectory_csv(text, summary, where="trajectory.csv"):
     if np.abs(data).max() > 1e9:
         row, column = np.unravel_index(int(np.argmax(np.abs(data))), data.shape)
         raise ResultFileError(
-            f"{where}: row {row + 2}, column {quote(header[column])}: {data[row, column]!r} "
+            f"{where}: row {row + 2}, column {quote(header[column])}: {float(data[row, column])!r} "
             "is out of range (±1e9)"
         )
     segment = [row.rsplit(",", 1)[1] for row in rows] if has_segment else None
@@ -144,7 +144,7 @@ def _check_grid(t, segment, segments, rate, end, where, has_segment):
     )
     if first < len(t):
         raise ResultFileError(
-            f"{where}: row {first + 2}: t = {t[first]!r} s is not the next point of the grid "
+            f"{where}: row {first + 2}: t = {float(t[first])!r} s is not the next point of the grid "
             f"k / {rate:g} Hz from 0 to {end:.6g} s (rows must step by one period)"
         )
 
