@@ -13,7 +13,10 @@ import json
 import logging
 import math
 import os
+import signal
+import threading
 import time
+import warnings
 
 from drakerelax.io import write_set
 from drakerelax.limits import one_line
@@ -45,6 +48,20 @@ def quiet_dask():
             logger.setLevel(level)
 
 
+@contextlib.contextmanager
+def _sigint_ignored():
+    """SIGINT ignored for the block (child processes started in it inherit that: Python
+    turns SIGINT into KeyboardInterrupt only where the parent left it alone)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 class Cluster:
     """The client of a batch: given, by address, or on a LocalCluster started here (and
     then closed here)."""
@@ -61,13 +78,19 @@ class Cluster:
         elif scheduler:
             self.client = Client(scheduler)
         else:
-            self.cluster = LocalCluster(
-                n_workers=workers or os.cpu_count() or 1,
-                threads_per_worker=1,  # Drake's solvers and numpy: one task per core
-                processes=True,
-                dashboard_address=":8787" if dashboard else None,
-                silence_logs=logging.CRITICAL,
-            )
+            # "Port 8787 is already in use" (another cluster's): a free port is taken. The
+            # workers start with SIGINT ignored, so Ctrl-C (sent to the whole process
+            # group) reaches only this process, which closes them; otherwise each one
+            # prints its own KeyboardInterrupt traceback.
+            with warnings.catch_warnings(), _sigint_ignored():
+                warnings.filterwarnings("ignore", message="Port .* is already in use")
+                self.cluster = LocalCluster(
+                    n_workers=workers or os.cpu_count() or 1,
+                    threads_per_worker=1,  # Drake's solvers and numpy: one task per core
+                    processes=True,
+                    dashboard_address=":8787" if dashboard else None,
+                    silence_logs=logging.CRITICAL,
+                )
             self.client = Client(self.cluster)
         self.client.run(_warm)
         self.workers = len(self.client.scheduler_info().get("workers", {}))

@@ -144,8 +144,8 @@ def _check_grid(t, segment, segments, rate, end, where, has_segment):
     )
     if first < len(t):
         raise ResultFileError(
-            f"{where}: row {first + 2}: t = {float(t[first])!r} s is not the next point of the grid "
-            f"k / {rate:g} Hz from 0 to {end:.6g} s (rows must step by one period)"
+            f"{where}: row {first + 2}: t = {float(t[first])!r} s is not the next point of "
+            f"the grid k / {rate:g} Hz from 0 to {end:.6g} s (rows must step by one period)"
         )
 
 
