@@ -85,14 +85,22 @@ def test_duplicate_key_is_an_error_naming_it(tmp_path):
     rejected(SMALL + "cost: max_joint_jerk\n", r"^cost: duplicate key", tmp_path)
 
 
-def test_alias_bomb_is_rejected_fast_with_a_short_message(tmp_path):
+def test_alias_bomb_is_rejected_after_bounded_work_with_a_short_message(tmp_path, monkeypatch):
+    from drakerelax.scenario import yaml_checks
+
     bomb = '_l0: &l0 ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]\n'
     for i in range(1, 12):
         bomb += f"_l{i}: &l{i} [" + ",".join([f"*l{i - 1}"] * 9) + "]\n"
-    started = time.perf_counter()
+    visits = []
+    real = yaml_checks._Reader.read
+    monkeypatch.setattr(
+        yaml_checks._Reader, "read", lambda self, *a: visits.append(1) or real(self, *a)
+    )
     for tail in ("robot: {q_seed: *l11}\n", "path: *l11\n", "bogus: *l11\n"):
+        visits.clear()
         rejected(bomb + tail, ".", tmp_path)
-    assert time.perf_counter() - started < 1.0
+        # 9**12 nodes expanded; the reader stops at its bound, whatever the machine's speed.
+        assert len(visits) <= yaml_checks.MAX_YAML_NODES + 1
 
 
 def test_merge_keys_and_private_root_keys_work(tmp_path):
@@ -163,12 +171,16 @@ def test_strict_json_writes_null_with_a_reason():
 
 
 # -- bounded work -----------------------------------------------------------------------
-def test_arc_count_is_checked_before_expanding(tmp_path):
-    started = time.perf_counter()
+def test_arc_count_is_checked_before_expanding(tmp_path, monkeypatch):
+    from drakerelax.scenario import shorthands
+
+    built = []
+    real = shorthands.PathEntry
+    monkeypatch.setattr(shorthands, "PathEntry", lambda **k: built.append(1) or real(**k))
     rejected(
         SMALL.replace("step_deg: 10", "step_deg: 1e-9"), f"{MAX_VOLUMES:,} via-volumes", tmp_path
     )
-    assert time.perf_counter() - started < 0.5
+    assert built == []  # 6e10 entries asked for; not one made
 
 
 @pytest.mark.parametrize(
@@ -186,14 +198,36 @@ def test_scenario_file_size_limit(tmp_path):
     rejected(SMALL + "#" * (10 * 1024 * 1024), "limited to", tmp_path)
 
 
-def test_largest_accepted_arc_loads_in_about_a_second():
-    dr.scenario_from_yaml(SMALL)  # the robot model warm in the OS cache
-    text = SMALL.replace("step_deg: 10", f"step_deg: {60 / (MAX_VOLUMES - 2):.9f}")
-    started = time.perf_counter()
-    scenario = dr.scenario_from_yaml(text)
-    elapsed = time.perf_counter() - started
-    assert len(scenario.volumes) == MAX_VOLUMES - 1
-    assert elapsed < 2.0  # ≈ 0.7 s on this machine when idle; two shared cores
+def _calls_to_load(text):
+    """Python and C function calls made while ``text`` is loaded: work, not wall time."""
+    count = [0]
+
+    def profile(frame, event, arg):
+        if event in ("call", "c_call"):
+            count[0] += 1
+
+    sys.setprofile(profile)
+    try:
+        scenario = dr.scenario_from_yaml(text)
+    finally:
+        sys.setprofile(None)
+    return scenario, count[0]
+
+
+def test_largest_accepted_arc_loads_in_work_proportional_to_its_size():
+    dr.scenario_from_yaml(SMALL)  # imports and the robot model's caches warm
+
+    def arc(count):
+        return SMALL.replace("step_deg: 10", f"step_deg: {60 / (count - 1):.12f}")
+
+    _, calls_100 = _calls_to_load(arc(100))
+    _, calls_1000 = _calls_to_load(arc(1000))
+    largest, calls_largest = _calls_to_load(arc(MAX_VOLUMES - 1))
+    assert len(largest.volumes) == MAX_VOLUMES - 1
+    per_volume_small = (calls_1000 - calls_100) / 900
+    per_volume_large = (calls_largest - calls_1000) / (MAX_VOLUMES - 1 - 1000)
+    # Linear: the last 9,000 volumes cost each what the 900 before them did (≈ 170 calls).
+    assert per_volume_large <= 1.25 * per_volume_small, (per_volume_small, per_volume_large)
 
 
 # -- model files --------------------------------------------------------------------------

@@ -30,18 +30,40 @@ def _os_threads():
 
 
 def _listening_ports():
-    """TCP ports in LISTEN state on this machine, read from the kernel's tables."""
+    """TCP ports this process listens on: the socket inodes among /proc/self/fd matched
+    against the kernel's TCP tables, so other programs' servers on the machine don't count."""
+    inodes = set()
+    for fd in os.listdir("/proc/self/fd"):
+        try:
+            target = os.readlink(f"/proc/self/fd/{fd}")
+        except OSError:  # closed between the listing and the read
+            continue
+        if target.startswith("socket:["):
+            inodes.add(target[len("socket:[") : -1])
     ports = set()
-    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+    for table in ("/proc/self/net/tcp", "/proc/self/net/tcp6"):
         try:
             lines = open(table).read().splitlines()[1:]
         except OSError:
             continue
         for line in lines:
             fields = line.split()
-            if fields[3] == "0A":  # TCP_LISTEN
+            if fields[3] == "0A" and fields[9] in inodes:  # TCP_LISTEN, and ours
                 ports.add(int(fields[1].rsplit(":", 1)[1], 16))
     return ports
+
+
+def test_listening_ports_sees_this_process_only():
+    """The helper finds a socket this process opens, and nothing before it."""
+    import socket
+
+    before = _listening_ports()
+    with socket.socket() as server:
+        server.bind(("127.0.0.1", 0))
+        server.listen()
+        port = server.getsockname()[1]
+        assert _listening_ports() - before == {port}
+    assert port not in _listening_ports()
 
 
 @pytest.fixture(scope="module")
