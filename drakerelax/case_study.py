@@ -137,7 +137,7 @@ def clearance_note(case, result):
     return (
         f"case {case.upper()}: clearance to the obstacles {1e3 * c0.min_clearance_m:.1f} mm "
         f"(initial, {c0.pair[1]}) → {1e3 * c.min_clearance_m:.1f} mm ({c.pair[1]}), "
-        f"margin {1e3 * c.min_distance:.0f} mm"
+        f"margin {1e3 * c.margin:.0f} mm"
     )
 
 

@@ -132,13 +132,15 @@ class Result:
         """Write summary.json, trajectory.csv and via_points.json into ``out_dir``."""
         return io.save(self, out_dir)
 
-    def export(self, path, format="ros2", rate_hz=None):
+    def export(self, path, format="ros2", rate_hz=None, *, topic=None):
         """Write the trajectory (the whole program when one is attached) as a robot
-        program: ``format`` "ros2" (trajectory_msgs/msg/JointTrajectory YAML) or
-        "urscript" (movej, then servoj every period); ``rate_hz`` defaults to the saved
-        sample rate (ros2) or 500 Hz (urscript). The text is rendered from the very
-        files :meth:`save` writes (see :mod:`drakerelax.io.program`). Returns the path
-        (a folder gets the format's default file name inside it)."""
+        program: ``format`` (any case) "ros2" (trajectory_msgs/msg/JointTrajectory YAML),
+        "rosbag2" (a bag folder with that message on ``topic``, default
+        /joint_trajectory_controller/joint_trajectory) or "urscript" (movej, then servoj
+        every period); ``rate_hz`` defaults to the saved sample rate (ros2, rosbag2) or
+        500 Hz (urscript). It is rendered from the very files :meth:`save` writes (see
+        :mod:`drakerelax.io.program`). Returns the path (a folder gets the format's
+        default name inside it)."""
         from drakerelax.io.program import export_result
 
-        return export_result(self, path, format, rate_hz)
+        return export_result(self, path, format, rate_hz, topic=topic)

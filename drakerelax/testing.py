@@ -36,6 +36,7 @@ from typing import Optional
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from drakerelax.check.clearance import TOL_M as CLEARANCE_TOL_M
 from drakerelax.check.limits import Violation, check_limits
 
 #: Relative slack on the velocity and acceleration limits for the finite differences.
@@ -85,12 +86,22 @@ class ViaPointCheck:
 
 @dataclass
 class Clearance:
-    """The smallest signed distance robot–obstacle on the grid (from :func:`clearance_hook`)."""
+    """The signed distance on the grid of the pair nearest its own margin (robot–obstacle:
+    ``clearance.min_distance``; robot–robot: ``clearance.self_min_distance``), from
+    :func:`clearance_hook`."""
 
     min_distance_m: float
     pair: str
     time_s: float
-    required_m: float
+    required_m: float  #: the margin of ``pair``
+    self_pair: bool = False  #: ``pair`` is the robot against itself
+
+    def __str__(self):
+        against = "the robot against itself" if self.self_pair else "an obstacle"
+        return (
+            f"{1e3 * self.min_distance_m:.2f} mm ({self.pair} at t = {self.time_s:.3f} s), "
+            f"margin {1e3 * self.required_m:.0f} mm ({against})"
+        )
 
 
 @dataclass
@@ -122,6 +133,8 @@ class CheckReport:
         Every problem (limits, via-points, cost, files, collisions).
     notes : list of str
         What was not checked and why.
+    verified : list of str
+        What was checked, one line each (printed by ``str(report)``).
     """
 
     scenario_name: str
@@ -142,6 +155,7 @@ class CheckReport:
     clearance: Optional[Clearance] = None
     findings: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    verified: list = field(default_factory=list)
 
     @property
     def ok(self):
@@ -153,7 +167,7 @@ class CheckReport:
             "ok" if self.ok else f"{len(self.findings)} problem(s)"
         )
         lines = [head] + [f"  {f}" for f in self.findings] + [f"  note: {n}" for n in self.notes]
-        return "\n".join(lines)
+        return "\n".join(lines + [f"  checked: {v}" for v in self.verified])
 
     def _fail(self, what, findings):
         if findings:
@@ -199,7 +213,8 @@ class CheckReport:
         self._fail("cost too high", findings)
 
     def assert_clearance(self, min_distance=None):
-        """The robot keeps ``min_distance`` (default: the scenario's) from every obstacle.
+        """The robot keeps ``min_distance`` (default: each pair's margin in the scenario)
+        from every obstacle, and from itself with ``self_collision``.
 
         Skips the test (``unittest.SkipTest``, which pytest reports as a skip) when the
         clearance was not checked, saying why.
@@ -209,7 +224,7 @@ class CheckReport:
             raise unittest.SkipTest(why)
         c = self.clearance
         required = c.required_m if min_distance is None else float(min_distance)
-        if c.min_distance_m < required:
+        if c.min_distance_m < required - CLEARANCE_TOL_M:
             self._fail(
                 "clearance too small",
                 [
@@ -298,23 +313,24 @@ def clearance_hook(scenario, t, q):
     """The clearance of the robot along ``q`` (N, nq) at times ``t``, or a note.
 
     Returns ``(Clearance or None, note or None)``. The scenario's obstacles
-    (``environment``, DESIGN.md *Obstacles and clearance*) are checked by
+    (``environment``, DESIGN.md *Obstacles and clearance*) and, with
+    ``clearance.self_collision``, the robot against itself are checked by
     ``drakerelax.check.clearance.clearance_on_grid(scenario, t, q)`` when that exists,
-    returning ``(min_distance_m, pair, time_s)``; without an environment, or before that
-    module exists, the check is skipped and the note says so.
+    returning ``(distance_m, pair, time_s, margin_m)`` of the pair nearest its own
+    margin; with neither, or before that module exists, the check is skipped and the
+    note says so.
     """
     spec = getattr(scenario, "spec", None)
     environment = getattr(scenario, "environment", None) or getattr(spec, "environment", None)
-    if not environment:
-        return None, "clearance: not checked (the scenario has no environment)"
+    settings = getattr(scenario, "clearance", None) or getattr(spec, "clearance", None)
+    if not environment and not getattr(settings, "self_collision", False):
+        return None, "clearance: not checked (no environment, no self_collision)"
     try:
         from drakerelax.check.clearance import clearance_on_grid
     except ImportError:
         return None, "clearance: not checked (no clearance check in this drakerelax version)"
-    distance, pair, time_s = clearance_on_grid(scenario, t, q)
-    settings = getattr(scenario, "clearance", None) or getattr(spec, "clearance", None)
-    required = float(getattr(settings, "min_distance", 0.0) or 0.0)
-    return Clearance(float(distance), str(pair), float(time_s), required), None
+    distance, pair, time_s, required, self_pair = clearance_on_grid(scenario, t, q)
+    return Clearance(float(distance), str(pair), float(time_s), float(required), self_pair), None
 
 
 def _limit_findings(report_t, q, qd, qdd, robot, names):
@@ -494,7 +510,7 @@ def check_result(scenario, out_dir):
     clearance, note = clearance_hook(scenario, t, q)
     if note:
         notes.append(note)
-    if clearance is not None and clearance.min_distance_m < clearance.required_m:
+    if clearance is not None and clearance.min_distance_m < clearance.required_m - CLEARANCE_TOL_M:
         findings.append(
             Finding(
                 "collision",
@@ -508,6 +524,7 @@ def check_result(scenario, out_dir):
         )
     if summary.get("feasible") is True and violations:
         notes.append("summary.json says feasible, the re-derived limits do not")
+    verified = _verified(robot, t, via, cost_name, cost, reported, units, clearance)
     return CheckReport(
         scenario_name=summary.get("scenario", scenario.name),
         out_dir=out_dir,
@@ -527,7 +544,35 @@ def check_result(scenario, out_dir):
         clearance=clearance,
         findings=findings,
         notes=notes,
+        verified=verified,
     )
+
+
+def _verified(robot, t, via, cost_name, cost, reported, units, clearance):
+    """One line per thing :func:`check_result` re-derived, for ``str(report)``."""
+    inside = sum(v.inside for v in via)
+    bounds = ["position"] + [
+        name
+        for name, limits in (
+            ("velocity", robot.velocity_limits),
+            ("acceleration", robot.acceleration_limits),
+        )
+        if limits is not None and np.isfinite(limits).any()
+    ]
+    lines = [
+        f"membership: {inside} of {len(via)} via-points inside their volumes "
+        "(forward kinematics of the saved q)",
+        f"limits: {', '.join(bounds)} on {len(t)} rows of trajectory.csv "
+        "(finite differences of the saved positions)",
+    ]
+    if cost is not None:
+        lines.append(
+            f"cost: {cost_name} {cost:.6g} {units} by finite differences "
+            f"(summary.json: {reported:.6g})"
+        )
+    if clearance is not None:
+        lines.append(f"clearance: {clearance} (Drake's signed distances on every row)")
+    return lines
 
 
 def assert_feasible(scenario, out_dir):

@@ -42,25 +42,58 @@ TOL_M = 1e-5
 SEARCH_RATE_HZ = 25.0
 
 
+def pair_margins(self_pair, min_distance, self_margin):
+    """The margin of each pair (m): ``self_margin`` where the robot meets itself,
+    ``min_distance`` where it meets an obstacle. The one rule every check, file and page
+    applies (``clearance.min_distance`` and ``clearance.self_min_distance``)."""
+    return np.where(np.asarray(self_pair, bool), float(self_margin), float(min_distance))
+
+
 @dataclass
 class Clearance:
     """Clearance along a sampled trajectory (m).
 
-    ``distance[k]`` is the smallest signed distance at sample k (negative: penetration),
-    ``pair[k]`` the two geometries it is between; ``bound`` the interval lower bound of
-    the module docstring, for the gaps between samples.
+    ``distance[k]`` is the signed distance at sample k (negative: penetration) of the
+    pair ``pairs[k]`` that comes nearest its own margin (``self_pair[k]``: the robot with
+    itself, margin ``self_margin``; else an obstacle, margin ``min_distance``).
+    ``bound_excess`` is the interval lower bound of the module docstring less each pair's
+    margin, for the gaps between samples (≥ 0 keeps every margin); ``bound`` that as a
+    distance, against the worst sample's margin.
     """
 
     t: np.ndarray
     distance: np.ndarray
     pairs: list
     bound: float
-    min_distance: float  #: the margin asked for
+    min_distance: float  #: the obstacle margin asked for
     self_pair: np.ndarray = None  #: per sample: is the closest pair the robot with itself
+    self_margin: float = None  #: the margin of the robot against itself (None: unchecked)
+    bound_excess: float = None  #: the bound less the pairs' margins (None: bound − margin)
+
+    @property
+    def margins(self):
+        """(N,) the margin of each sample's pair."""
+        self_pair = np.zeros(len(self.distance), bool) if self.self_pair is None else self.self_pair
+        return pair_margins(self_pair, self.min_distance, self.self_margin or 0.0)
+
+    @property
+    def excess(self):
+        """(N,) each sample's distance less its pair's margin (≥ 0 keeps it)."""
+        return self.distance - self.margins
 
     @property
     def worst(self):
-        return int(np.argmin(self.distance))
+        """The sample nearest its margin (the one a report names)."""
+        return int(np.argmin(self.excess))
+
+    @property
+    def margin(self):
+        """The margin of the worst sample's pair (m)."""
+        return float(self.margins[self.worst])
+
+    @property
+    def is_self_pair(self):
+        return bool(self.self_pair is not None and self.self_pair[self.worst])
 
     @property
     def min_clearance_m(self):
@@ -80,7 +113,11 @@ class Clearance:
             "clearance_pair": list(self.pair),
             "clearance_time_s": self.time_s,
             "clearance_bound_m": float(self.bound),
-            "min_distance_m": float(self.min_distance),
+            "min_distance_m": self.margin,  # the margin of clearance_pair
+            "clearance_margins_m": {
+                "obstacles": float(self.min_distance),
+                "self": None if self.self_margin is None else float(self.self_margin),
+            },
         }
 
 
@@ -88,20 +125,25 @@ def _is_robot(plant, inspector, moving, gid):
     return int(plant.GetBodyFromFrameId(inspector.GetFrameId(gid)).index()) in moving
 
 
-def scene_graph_clearance(robot, Q, t, min_distance, self_collision=True, horizon=1.0):
+def scene_graph_clearance(
+    robot, Q, t, min_distance, self_collision=True, horizon=1.0, self_margin=0.0
+):
     """Drake's own clearance on every configuration of Q (N, nq) at times t (N,).
 
     Every pair the scene graph does not filter, robot against obstacle (and against
-    itself with ``self_collision``), within ``min_distance + horizon``; a sample with no
-    pair that close reports that distance (it is at least that far).
+    itself with ``self_collision``), within its margin + ``horizon``; per sample the pair
+    nearest its own margin (:func:`pair_margins`) is kept. A sample with no pair that
+    close reports the obstacle margin + ``horizon`` (it is at least that far).
+    Returns ``(distance (N,), pairs, self_pair (N,))``.
     """
     plant, scene_graph = robot.plant, robot.scene_graph
     sg_context = scene_graph.GetMyContextFromRoot(robot.diagram_context)
     port = scene_graph.get_query_output_port()
     inspector = scene_graph.model_inspector()
     moving = SphereModel._moving_bodies(plant, robot)
-    reach = min_distance + horizon
-    distance, pairs = np.full(len(Q), reach), [("", "")] * len(Q)
+    reach = max(min_distance, self_margin if self_collision else 0.0) + horizon
+    distance, pairs = np.full(len(Q), min_distance + horizon), [("", "")] * len(Q)
+    excess = np.full(len(Q), horizon)
     self_pair = np.zeros(len(Q), bool)
     for k, q in enumerate(np.atleast_2d(Q)):
         plant.SetPositions(robot.context, q)
@@ -111,7 +153,9 @@ def scene_graph_clearance(robot, Q, t, min_distance, self_collision=True, horizo
             b = _is_robot(plant, inspector, moving, result.id_B)
             if not (a or b) or (a and b and not self_collision):
                 continue
-            if result.distance < distance[k]:
+            margin = self_margin if (a and b) else min_distance
+            if result.distance - margin < excess[k]:
+                excess[k] = result.distance - margin
                 distance[k] = result.distance
                 names = (
                     _short_name(inspector.GetName(result.id_A)),
@@ -128,7 +172,7 @@ def trajectory_clearance(robot, model, t, Q, grid_Q=None):
     spheres (``model``) on ``grid_Q``, the samples of a uniform time grid (default Q,
     when t is one)."""
     distance, pairs, self_pair = scene_graph_clearance(
-        robot, Q, t, model.min_distance, model.self_collision, horizon=0.1
+        robot, Q, t, model.min_distance, model.self_collision, 0.1, model.self_margin
     )
     # Between samples: the search's own interval bound, sphere by sphere, on every sample
     # (the spheres' distances are Drake's, to 1e-15 m; tested). Reported as a distance to
@@ -137,12 +181,18 @@ def trajectory_clearance(robot, model, t, Q, grid_Q=None):
     # it, a short interval next to a full one reads as an acceleration and lowered the
     # patient case's bound by 0.23 mm (below its margin) for nothing.
     grid_Q = Q if grid_Q is None else grid_Q
+    clearance = Clearance(
+        np.asarray(t, float), distance, pairs, 0.0, model.min_distance, self_pair,
+        model.self_margin if model.self_collision else None,
+    )  # fmt: skip
     if len(grid_Q) > 1:
-        excess = float(np.min(model.interval_bounds_compiled(grid_Q, threshold=np.inf)))
-        bound = excess + model.min_distance
+        clearance.bound_excess = float(
+            np.min(model.interval_bounds_compiled(grid_Q, threshold=np.inf))
+        )
     else:
-        bound = float(distance.min())
-    return Clearance(np.asarray(t, float), distance, pairs, bound, model.min_distance, self_pair)
+        clearance.bound_excess = float(clearance.excess.min())
+    clearance.bound = clearance.bound_excess + clearance.margin
+    return clearance
 
 
 class ClearanceCheck:
@@ -179,16 +229,14 @@ class ClearanceCheck:
         violations = []
         bad = excess < 0.0
         if bad.any():
+            # The search's bound does not say which pair it is; the violation gives the
+            # shortfall below that pair's own margin (value − limit), limit 0.
             edges = np.flatnonzero(np.diff(np.concatenate([[0], bad.astype(np.int8), [0]])))
             for start, stop in zip(edges[0::2], edges[1::2]):
                 worst = start + int(np.argmin(excess[start:stop]))
                 violations.append(
                     Violation(
-                        "collision",
-                        "",
-                        float(samples.t[index[worst]]),
-                        float(excess[worst] + self.min_distance),
-                        self.min_distance,
+                        "collision", "", float(samples.t[index[worst]]), float(excess[worst]), 0.0
                     )
                 )
         return excess, violations
@@ -207,7 +255,7 @@ class ClearanceCheck:
 def clearance_violations(clearance, self_margin=0.0):
     """One collision violation per run of samples below the margin (the pair named),
     and one when every sample keeps it but the bound between samples does not."""
-    margin = np.where(clearance.self_pair, self_margin, clearance.min_distance)
+    margin = clearance.margins
     bad = clearance.distance < margin - TOL_M
     out = []
     edges = np.flatnonzero(np.diff(np.concatenate([[0], bad.astype(np.int8), [0]])))
@@ -224,8 +272,7 @@ def clearance_violations(clearance, self_margin=0.0):
                 pair,
             )
         )
-    # The bound is the excess over each pair's own margin, plus the obstacle margin.
-    if not out and clearance.bound < clearance.min_distance - TOL_M:
+    if not out and clearance.bound_excess < -TOL_M:
         k = clearance.worst
         out.append(
             Violation(
@@ -233,7 +280,7 @@ def clearance_violations(clearance, self_margin=0.0):
                 clearance.pairs[k][0],
                 float(clearance.t[k]),
                 float(clearance.bound),
-                float(clearance.min_distance),
+                clearance.margin,
                 tuple(clearance.pairs[k]),
             )
         )
@@ -242,12 +289,24 @@ def clearance_violations(clearance, self_margin=0.0):
 
 def clearance_on_grid(scenario, t, q):
     """Drake's clearance of a scenario's robot along configurations ``q`` (N, nq) at times
-    ``t``, for :mod:`drakerelax.testing`: ``(min_distance_m, "a – b", time_s)``."""
+    ``t``, for :mod:`drakerelax.testing`: ``(distance_m, "a – b", time_s, margin_m,
+    self_pair)`` of the sample nearest its pair's margin."""
     spec = scenario.clearance
     self_collision = bool(getattr(spec, "self_collision", True))
     margin = float(getattr(spec, "min_distance", 0.0))
-    distance, pairs, _ = scene_graph_clearance(
-        scenario.robot, np.atleast_2d(q), np.asarray(t, float), margin, self_collision, 0.1
+    self_margin = float(getattr(spec, "self_min_distance", 0.0))
+    t = np.asarray(t, float)
+    distance, pairs, self_pair = scene_graph_clearance(
+        scenario.robot, np.atleast_2d(q), t, margin, self_collision, 0.1, self_margin
     )
-    k = int(np.argmin(distance))
-    return float(distance[k]), " – ".join(pairs[k]), float(np.asarray(t)[k])
+    clearance = Clearance(
+        t, distance, pairs, 0.0, margin, self_pair, self_margin if self_collision else None
+    )
+    k = clearance.worst
+    return (
+        float(distance[k]),
+        " – ".join(pairs[k]),
+        float(t[k]),
+        clearance.margin,
+        bool(self_pair[k]),
+    )

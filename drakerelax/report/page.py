@@ -268,7 +268,8 @@ def _summary_rows(result, scenario):
             (
                 "clearance",
                 f"{1e3 * c.min_clearance_m:.1f} mm ({c.pair[0]} – {c.pair[1]} "
-                f"at {c.time_s:.2f} s; margin {1e3 * c.min_distance:.0f} mm; "
+                f"at {c.time_s:.2f} s; margin {1e3 * c.margin:.0f} mm"
+                f"{' (the robot against itself)' if c.is_self_pair else ''}; "
                 f"obstacles: {names})",
             )
         )

@@ -137,7 +137,12 @@ def _clearance_figure(result):
         if clearance is not None:
             axes.plot(clearance.t, 1e3 * clearance.distance, style, label=label)
     c = result.clearance
-    axes.axhline(1e3 * c.min_distance, color="tab:red", lw=1, label="margin")
+    # One margin per pair: the obstacles', and the robot's against itself when checked.
+    margins = {"margin (obstacles)": c.min_distance}
+    if c.self_margin is not None and c.self_margin != c.min_distance:
+        margins["margin (self)"] = c.self_margin
+    for (label, value), style in zip(margins.items(), ("-", "--")):
+        axes.axhline(1e3 * value, color="tab:red", lw=1, ls=style, label=label)
     axes.axhline(0.0, color="black", lw=0.5)
     axes.set(
         xlabel="t (s)",

@@ -368,8 +368,9 @@ class Scenario:
         from drakerelax.scenario.seed import choose_branch, seed_branches
 
         branches = seed_branches(
-            self.robot, self.volumes, self.motion_law, self.cost, self.sample_rate_hz
-        )
+            self.robot, self.volumes, self.motion_law, self.cost, self.sample_rate_hz,
+            getattr(self, "clearance", None),
+        )  # fmt: skip
         robot = self.robot
         best = choose_branch(branches, robot.position_lower, robot.position_upper)
         self.seed_choice = best

@@ -7,7 +7,8 @@ random configurations within the limits gives them (distinct solutions only). Ea
 candidate is chained over the nominal path, exactly as the optimiser's initial path is
 (every via-point warm-started from the previous one), and scored by the scenario's cost:
 the branch a scenario takes without ``q_seed`` is the cheapest one whose chain reaches
-every via-point.
+every via-point, among those whose nominal path keeps the joint limits and the clearance
+(the search's conservative check, obstacles and self) when any does.
 """
 
 import math
@@ -16,6 +17,7 @@ from typing import Optional
 
 import numpy as np
 
+from drakerelax.check.clearance import ClearanceCheck
 from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.evaluator import Evaluator
 from drakerelax.ik import solve_via_point
@@ -41,11 +43,14 @@ class Branch:
     failed_at: Optional[int] = None  #: the via-point where the chain breaks
     why: str = ""
     feasible: Optional[bool] = None  #: the nominal path within the joint limits
+    clear: Optional[bool] = None  #: the nominal path keeps the clearance (None: unchecked)
 
     def line(self, units=""):
         q = "[" + ", ".join(f"{v:.4f}" for v in self.q0) + "]"
         if self.reaches:
             limits = "within limits" if self.feasible else "breaks joint limits"
+            if self.clear is not None:
+                limits += ", keeps the clearance" if self.clear else ", collides"
             return f"{self.index}: {self.label}: q_seed {q}: reaches every via-point, " + (
                 f"nominal cost {self.cost:.6g} {units} ({limits})"
             )
@@ -101,8 +106,9 @@ def ik_candidates(robot, volume):
     return _distinct(candidates)
 
 
-def seed_branches(robot, volumes, motion_law, cost, sample_rate_hz):
-    """Every IK branch at via-point 0, each chained over the nominal path.
+def seed_branches(robot, volumes, motion_law, cost, sample_rate_hz, clearance=None):
+    """Every IK branch at via-point 0, each chained over the nominal path; with
+    ``clearance`` (a ClearanceSpec), each nominal path checked for collisions too.
 
     Returns
     -------
@@ -112,21 +118,29 @@ def seed_branches(robot, volumes, motion_law, cost, sample_rate_hz):
     branches = []
     for index, (label, q0) in enumerate(ik_candidates(robot, volumes[0])):
         evaluator = Evaluator(robot, volumes, motion_law, cost, sample_rate_hz, q0)
+        if clearance is not None:
+            evaluator.clearance = ClearanceCheck(robot, clearance, sample_rate_hz)
         try:
             nominal = evaluator.initial()
         except DrakeRelaxError as error:
             failed = getattr(error, "index", None)
             branches.append(Branch(index, label, q0, False, math.nan, failed, str(error)))
             continue
+        kinds = {v.kind for v in nominal.feasibility.violations}
         branches.append(
-            Branch(index, label, q0, True, float(nominal.cost), feasible=nominal.feasibility.ok)
-        )
+            Branch(
+                index, label, q0, True, float(nominal.cost),
+                feasible=not (kinds - {"collision"}),
+                clear=None if clearance is None else "collision" not in kinds,
+            )
+        )  # fmt: skip
     return branches
 
 
 def choose_branch(branches, lower, upper):
-    """The cheapest branch whose chain reaches every via-point (within the joint limits
-    on the grid first, when any is); ScenarioError when none reaches them all.
+    """The cheapest branch whose chain reaches every via-point (first among those within
+    the joint limits and clear of collisions, then within the limits, then clear, when
+    any is); ScenarioError when none reaches them all.
     ``lower``, ``upper``: the joint position limits, for ties."""
     complete = [b for b in branches if b.reaches]
     if not complete:
@@ -135,7 +149,12 @@ def choose_branch(branches, lower, upper):
             f"robot.q_seed: not given, and none of the {tried} IK branches at via-point 0 "
             "reaches every via-point (drakerelax seed SCENARIO lists them)"
         )
-    feasible = [b for b in complete if b.feasible] or complete
+    feasible = (
+        [b for b in complete if b.feasible and b.clear is not False]
+        or [b for b in complete if b.feasible]
+        or [b for b in complete if b.clear is not False]
+        or complete
+    )
     lowest = min(b.cost for b in feasible)
     # Ties (a wrist flip often costs exactly the same): the branch nearest the middle of
     # the joint ranges, in fractions of each range; then the first found.

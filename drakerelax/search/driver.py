@@ -9,6 +9,7 @@ computed once on the final and the initial path.
 
 import dataclasses
 import functools
+import logging
 import time
 from typing import NamedTuple
 
@@ -110,7 +111,11 @@ def optimize(
     -------
     Result
         Never worse than the initial path, on any stop: the method's own criterion,
-        the time budget, the callback, or Ctrl-C.
+        the time budget, the callback, or Ctrl-C. A path costlier than the start is
+        returned only when it is feasible and the start is not (``notes`` give both
+        costs); otherwise the start is, and ``notes`` say why. A start that collides is
+        named (pair, distance, margin) before the search, on the ``drakerelax`` logger
+        (a warning) and in ``notes``.
 
     Raises
     ------
@@ -164,10 +169,24 @@ def optimize(
         evaluator.motion_law = law_run.best.trajectory.motion_law
         initial = law_run.best  # case B relaxes the path under the optimised law
 
+    # The final check (Drake's distances on every sample) of each path that may be
+    # returned, once: the start's now, to say before the search whether it collides.
+    finals = {}
+
+    def final(evaluation):
+        if id(evaluation) not in finals:
+            finals[id(evaluation)] = (evaluation, _final_check(evaluator, evaluation, scenario))
+        return finals[id(evaluation)][1]
+
+    start_note = _collision_note(final(initial)[0], "the start")
+    if start_note:
+        logging.getLogger("drakerelax").warning(start_note)
+
     def record(run, envelopes=False):
         return _result(
-            scenario, method, evaluator, initial, initial_law, run, started, law_history, envelopes
-        )
+            scenario, method, evaluator, initial, initial_law, run, started, law_history,
+            final if envelopes else None,
+        )  # fmt: skip
 
     def on_iteration(run):
         if progress:
@@ -176,11 +195,54 @@ def optimize(
             callback(record(run))
 
     run = Run(initial, deadline, initial.feasibility.ok, on_iteration)
+    if start_note:
+        run.notes.append(start_note + "; the search frees it first")
     if law_interrupted:
         run.stopped_by = StopReason.INTERRUPTED
     else:
         run.execute(function, evaluator, config)
+    _never_worse(run, initial, final, scenario.units)
     return record(run, envelopes=True)
+
+
+def _never_worse(run, start, final, units):
+    """Return a path costlier than the start only when it is feasible and the start is
+    not (a colliding start freed, say); otherwise the start, with a note saying why."""
+    best = run.best
+    if best is start or not best.cost > start.cost:
+        return
+    best_ok, start_ok = final(best)[1].ok, final(start)[1].ok
+    figures = f"{start.cost:.6g} → {best.cost:.6g} {units}"
+    if best_ok and not start_ok:
+        run.notes.append(
+            f"kept a path costlier than the start ({figures}): it is feasible and the start is not"
+        )
+        return
+    why = "it is not feasible either" if not best_ok else "the start is feasible too"
+    still = _collision_note(final(best)[0], "it")
+    run.notes.append(
+        f"returned the start: the search's best path costs more ({figures}) and {why}"
+        + (f" ({still})" if still and not best_ok else "")
+    )
+    run.best = start
+    run.history[-1] = start.cost  # the last entry is what is returned
+
+
+def _collision_note(clearance, what):
+    """``what`` collides: the pair, its distance and margin; "" when it keeps them."""
+    if clearance is None:
+        return ""
+    from drakerelax.check.clearance import TOL_M
+
+    k = clearance.worst
+    if not clearance.excess[k] < -TOL_M:
+        return ""
+    against = "the robot against itself" if clearance.is_self_pair else "an obstacle"
+    return (
+        f"{what} collides: {clearance.pairs[k][0]} – {clearance.pairs[k][1]} at "
+        f"{1e3 * clearance.distance[k]:.2f} mm, below its margin {1e3 * clearance.margin:.0f} mm "
+        f"({against}), at t = {clearance.t[k]:.3f} s"
+    )
 
 
 def _envelope(robot, trajectory):
@@ -191,21 +253,20 @@ def _envelope(robot, trajectory):
         return None
 
 
-def _result(
-    scenario, method, evaluator, initial, initial_law, run, started, law_history, envelopes
-):
-    """The :class:`Result` of a run; with ``envelopes``, the speed envelopes of the final
-    and the initial path too (≈ 30 ms each, so only for the final result)."""
+def _result(scenario, method, evaluator, initial, initial_law, run, started, law_history, final):
+    """The :class:`Result` of a run; with ``final`` (the final checks, for the finished
+    result), the clearance proof and the speed envelopes of the final and the initial
+    path too (≈ 30 ms each)."""
     robot, volumes, best = scenario.robot, scenario.volumes, run.best
     wall_time_s = time.perf_counter() - started
+    envelopes = final is not None
     feasibility, initial_feasibility = best.feasibility, initial.feasibility
     clearance = initial_clearance = None
     if envelopes and evaluator.clearance is not None:
         # The proof on every sample and at the via-points, by Drake's scene graph; it
         # replaces the search's subsampled check among the violations.
-        rate = scenario.sample_rate_hz
-        clearance, feasibility = _final_clearance(evaluator, best, rate)
-        initial_clearance, initial_feasibility = _final_clearance(evaluator, initial, rate)
+        clearance, feasibility = final(best)
+        initial_clearance, initial_feasibility = final(initial)
     return Result(
         scenario=scenario,
         method=method,
@@ -236,6 +297,14 @@ def _result(
         clearance=clearance,
         initial_clearance=initial_clearance,
     )
+
+
+def _final_check(evaluator, evaluation, scenario):
+    """``(Clearance or None, Feasibility)``: the evaluation's final clearance (None
+    without a clearance check) and its feasibility with those collisions."""
+    if evaluator.clearance is None:
+        return None, evaluation.feasibility
+    return _final_clearance(evaluator, evaluation, scenario.sample_rate_hz)
 
 
 def _final_clearance(evaluator, evaluation, rate):

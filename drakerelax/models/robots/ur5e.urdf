@@ -27,7 +27,10 @@
   conservative cover of every visual solid. Collision filters: the shoulder
   (base_link .. upper_arm_link) and the wrist (wrist_1_link .. tool0) are ignored
   among themselves, as their spheres overlap in every one of 200 random configurations
-  (measured); Drake already ignores bodies joined by a joint.
+  (measured); so are the forearm and wrist_2_link, across the short wrist_1_link: the
+  forearm's end sphere and wrist 2's overlap in 173 of those 200 (by up to 40 mm; their
+  centres stay 0.10-0.14 m apart whatever wrist 1 does), which made every path with
+  self_collision collide. Drake already ignores bodies joined by a joint.
 -->
 <robot name="ur5e" xmlns:drake="http://drake.mit.edu">
   <material name="ur_grey"><color rgba="0.7 0.7 0.72 1.0"/></material>
@@ -313,6 +316,11 @@
     <drake:member link="flange"/>
     <drake:member link="tool0"/>
     <drake:ignored_collision_filter_group name="wrist"/>
+  </drake:collision_filter_group>
+  <drake:collision_filter_group name="forearm_wrist_2">
+    <drake:member link="forearm_link"/>
+    <drake:member link="wrist_2_link"/>
+    <drake:ignored_collision_filter_group name="forearm_wrist_2"/>
   </drake:collision_filter_group>
 
 </robot>
