@@ -82,7 +82,7 @@ def old_choice(glue):
 
 
 def _nominal_distances(scenario, rate=50.0):
-    from drakerelax.evaluator import Evaluator
+    from drakerelax.evaluation.evaluator import Evaluator
 
     trajectory = Evaluator.of(scenario).initial().trajectory
     t = np.arange(0.0, trajectory.duration + 1e-9, 1.0 / rate)

@@ -50,7 +50,7 @@ def export(out_dir, format, rate_hz=None, out=None, *, topic=None, argument="for
 
 
 def export_result(result, path, format, rate_hz=None, *, topic=None):
-    """Export a :class:`~drakerelax.results.Result` through the very files ``save``
+    """Export a :class:`~drakerelax.search.results.Result` through the very files ``save``
     writes (rendered in memory): the same output as ``save`` then ``export``."""
     from drakerelax.io.outputs import summary, trajectory_csv
 
