@@ -95,3 +95,23 @@ def test_format_and_topic_messages_name_the_python_arguments(saved, tmp_path):  
     assert (
         "# URScript from drakerelax" in result.export(tmp_path / "u.script", "URScript").read_text()
     )
+
+
+def test_cli_export_rosbag2(saved, tmp_path):  # noqa: F811
+    from small_case import run_cli
+
+    from drakerelax.cli import export as cli_export
+    from drakerelax.io.program import FORMATS
+
+    assert tuple(sorted(FORMATS)) == cli_export.FORMATS  # --help lists them without importing
+    folder = saved[0]
+    bag = tmp_path / "bag"
+    done = run_cli("export", folder / "motion", "--format", "RosBag2", "--topic", "/ur/traj",
+                   "--out", bag)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    ((topic, _, _, message),) = read_bag(bag)
+    names, _, rows = read_csv(folder / "motion" / "trajectory.csv")
+    assert topic == "/ur/traj" and message.joint_names == names
+    np.testing.assert_array_equal(np.array([p.positions for p in message.points]), rows)
+    bad = run_cli("export", folder / "motion", "--format", "urscript", "--topic", "/a")
+    assert bad.returncode == 2 and "--topic: only the rosbag2 format" in bad.stderr

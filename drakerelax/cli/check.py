@@ -8,7 +8,8 @@ def add_parser(sub):
     check = sub.add_parser(
         "check",
         help="re-derive a saved result from its files and the robot model "
-        "(limits, via-points, cost); exit 1 on any problem",
+        "(via-points by FK, joint limits and cost by finite differences, clearance); "
+        "exit 1 on any problem",
     )
     check.add_argument("scenario", help=SCENARIO_HELP)
     check.add_argument("out_dir", help="folder with summary.json, trajectory.csv, via_points.json")

@@ -23,7 +23,8 @@ def add_parser(sub):
         "--iterations",
         type=int,
         default=None,
-        help="rubber-band sweeps (default: the scenario's, 10)",
+        help="rubber-band sweeps (default: the scenario's, 10); the other methods keep "
+        "their own stops",
     )
     demo.add_argument("--out", default=None, help="write each case's files into DIR/case_x")
     demo.add_argument(

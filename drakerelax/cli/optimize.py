@@ -27,8 +27,11 @@ def add_parser(sub):
         "--iterations",
         type=int,
         default=None,
-        help="iterations of the method: sweeps of rubber_band, SLP steps of "
-        "minimax (default: the file's)",
+        help="rubber_band: sweeps over all via-volumes (default: the file's "
+        "optimizer.iterations, 10); minimax: SLP steps at most (default: "
+        "optimizer.minimax.iterations, 500; it stops sooner when its trust region or its gain "
+        "falls below its floor, or at optimizer.minimax.max_evaluations); global: not taken "
+        "(its budget is optimizer.global_search.restarts and max_evaluations)",
     )
     opt.add_argument("--time-budget", type=float, default=None, help="wall-time budget, s")
     opt.add_argument("--out", default="out", help="output folder (default: ./out)")
@@ -131,6 +134,9 @@ def run(args):
             + " (trajectory.csv: column 'segment')"
         )
     print(f"files written to {out.resolve()}")
+    for note in result.notes:  # the start's collision was said before the search
+        if not note.startswith("the start collides"):
+            print(f"note: {note}", file=sys.stderr)
     if not result.feasible:
         print("no feasible trajectory:", file=sys.stderr)
         print_violations(result, sys.stderr)

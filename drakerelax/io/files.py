@@ -15,7 +15,10 @@ every file it names was complete before the journal existed. A process killed be
 the commit point leaves only stale temporary files, which :func:`recover` removes.
 
 :func:`output_lock` keeps two runs from writing into one folder at once (``fcntl``
-lock on ``.drakerelax.lock``): the second gets a one-line error.
+lock on ``.drakerelax.lock``): the second gets a one-line error. The holder removes the
+lock file before it lets the lock go, so a finished run leaves none; a process that
+locked a file which was removed meanwhile sees that its inode is no longer the path's
+and takes the new one.
 """
 
 import contextlib
@@ -161,20 +164,7 @@ def output_lock(folder):
             _held[key][1] -= 1
         return
     created = not folder.exists()
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        handle = os.open(folder / LOCK, os.O_RDWR | os.O_CREAT, 0o666)
-    except OSError as error:
-        raise DrakeRelaxError(f"{folder}: cannot write there: {error.strerror}") from None
-    try:
-        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        owner = os.pread(handle, 32, 0).decode(errors="replace").strip() or "?"
-        os.close(handle)
-        raise DrakeRelaxError(
-            f"{folder}: another drakerelax run (pid {owner}) is writing its results "
-            "there; wait for it to finish or choose another folder"
-        ) from None
+    handle = _lock_file(folder)
     os.ftruncate(handle, 0)
     os.pwrite(handle, f"{os.getpid()}\n".encode(), 0)
     _held[key] = [handle, 1]
@@ -182,7 +172,36 @@ def output_lock(folder):
         yield
     finally:
         del _held[key]
-        if created and [p.name for p in folder.iterdir()] == [LOCK]:
-            os.unlink(folder / LOCK)  # nothing was written: leave no folder behind
-            folder.rmdir()
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(folder / LOCK)  # still held: no other process can hold this file
+        if created and not any(folder.iterdir()):
+            folder.rmdir()  # nothing was written: leave no folder behind
         os.close(handle)  # releases the lock
+
+
+def _lock_file(folder):
+    """A descriptor of ``folder``'s lock file, exclusively locked; DrakeRelaxError when
+    another process holds it."""
+    while True:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            handle = os.open(folder / LOCK, os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError as error:
+            raise DrakeRelaxError(f"{folder}: cannot write there: {error.strerror}") from None
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            owner = os.pread(handle, 32, 0).decode(errors="replace").strip() or "?"
+            os.close(handle)
+            raise DrakeRelaxError(
+                f"{folder}: another drakerelax run (pid {owner}) is writing its results "
+                "there; wait for it to finish or choose another folder"
+            ) from None
+        try:
+            current = os.stat(folder / LOCK)
+        except FileNotFoundError:
+            current = None
+        mine = os.fstat(handle)
+        if current is not None and (current.st_ino, current.st_dev) == (mine.st_ino, mine.st_dev):
+            return handle
+        os.close(handle)  # its holder removed it before we locked it: take the new one

@@ -20,6 +20,7 @@ from drakerelax.limits import MAX_SAMPLES, MIN_JOINT_LIMIT, one_line, quote
 from drakerelax.motion import MOTION_LAW_TYPES
 from drakerelax.robot import PACKAGE_NAME, Robot, models_dir, resolve_model
 from drakerelax.robot.obstacles import check_names, obstacle
+from drakerelax.scenario.describe import scenario_repr
 from drakerelax.scenario.schema import ClearanceSpec, OptimizerSpec
 from drakerelax.scenario.settings import check_optimizer
 from drakerelax.scenario.shorthands import expand
@@ -359,6 +360,9 @@ class Scenario:
         check_sweep(spec)
         self._choose_seed()
 
+    def __repr__(self):
+        return scenario_repr(self)
+
     def _choose_seed(self):
         """Without ``robot.q_seed``: the cheapest IK branch that completes the chain."""
         self.seed_choice = self.seed_note = None
@@ -510,9 +514,7 @@ def scenario_path(name):
     path = Path(text).expanduser()
     if path.is_file() or path.suffix or "/" in text or "\\" in text:
         return path
-    if (models_dir() / "scenarios" / f"{text}.yaml").is_file():
-        return bundled_scenario(text)
-    return path
+    return bundled_scenario(text)  # a bare name: a bundled scenario, or the list of them
 
 
 def scenario_from_yaml(text, base_dir="."):
@@ -525,5 +527,8 @@ def bundled_scenario(name):
     path = models_dir() / "scenarios" / f"{name}.yaml"
     if not path.is_file():
         available = sorted(p.stem for p in (models_dir() / "scenarios").glob("*.yaml"))
-        raise ScenarioError(f"no bundled scenario '{name}' (available: {', '.join(available)})")
+        raise ScenarioError(
+            f"{quote(str(name))}: no such file, and no bundled scenario of that name "
+            f"(bundled: {', '.join(available)})"
+        )
     return path

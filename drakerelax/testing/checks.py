@@ -134,7 +134,7 @@ def clearance_hook(scenario, t, q):
     environment = getattr(scenario, "environment", None) or getattr(spec, "environment", None)
     settings = getattr(scenario, "clearance", None) or getattr(spec, "clearance", None)
     if not environment and not getattr(settings, "self_collision", False):
-        return None, "clearance: not checked (no environment, no self_collision)"
+        return None, "clearance: not checked (the scenario has no environment)"
     try:
         from drakerelax.check.clearance import clearance_on_grid
     except ImportError:

@@ -83,10 +83,13 @@ class JointTrajectory:
         return self._path(np.clip(sigma, 0.0, 1.0), order)
 
     def evaluate(self, t):
-        """q, q̇, q̈, q⃛ at the times ``t``: four arrays of shape (N, nq)."""
+        """q, q̇, q̈, q⃛ at the times ``t``: four arrays of shape (N, nq) for N times, of
+        shape (nq,) for a scalar time (as scipy's splines answer)."""
+        scalar = np.ndim(t) == 0
         t = np.atleast_1d(np.asarray(t, float))
         x, c = self._path.x[None], self._path.c[None]
-        return tuple(v[0] for v in _sample(x, c, law_values(self.motion_law, t))[0])
+        values = tuple(v[0] for v in _sample(x, c, law_values(self.motion_law, t))[0])
+        return tuple(v[0] for v in values) if scalar else values
 
     def positions(self, t):
         return self.path(self.motion_law.evaluate(t)[0])

@@ -89,8 +89,11 @@ class JointMove:
         self._profile = (times * (duration / times[-1]), p, vel, acc, jerk)
 
     def evaluate(self, t):
-        """q, q̇, q̈, q⃛ at times ``t``: four arrays (N, nq). The move is exactly at its
-        start until 0 and exactly at rest at its goal from its duration on."""
+        """q, q̇, q̈, q⃛ at times ``t``: four arrays (N, nq), or (nq,) for a scalar time. The
+        move is exactly at its start until 0 and exactly at rest at its goal from its
+        duration on."""
+        if np.ndim(t) == 0:
+            return tuple(v[0] for v in self.evaluate([t]))
         t = np.atleast_1d(np.asarray(t, float))
         lam = np.zeros((4, t.size))
         if self._profile is not None:

@@ -60,11 +60,13 @@ def export_result(result, path, format, rate_hz=None, *, topic=None):
 
 def _export(saved, path, format, rate_hz, topic, argument):
     module = _format(format, argument)
+    flag = "--topic" if argument.startswith("-") else "topic"
     if topic is not None and not hasattr(module, "write"):
-        flag = "--topic" if argument.startswith("-") else "topic"
         raise DrakeRelaxError(f"{flag}: only the rosbag2 format is published on a topic")
     if not hasattr(module, "write"):
         return write_export(render(saved, format, rate_hz, argument), path, module.DEFAULT_NAME)
+    if topic is not None:
+        module.check_topic(topic, flag)
     if path.is_dir() and not (path / "metadata.yaml").is_file():
         path = path / module.DEFAULT_NAME  # a folder, not a bag: the bag goes inside it
     return module.write(saved.sample(rate_hz or module.DEFAULT_RATE_HZ), path, topic)

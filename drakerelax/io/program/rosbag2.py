@@ -64,12 +64,15 @@ def message(program, frame_id=""):
     )
 
 
-def check_topic(topic):
-    """A ROS 2 topic name (absolute or relative, tokens of letters, digits, ``_``)."""
+def check_topic(topic, where="topic"):
+    """A ROS 2 topic name (absolute or relative, tokens of letters, digits, ``_``);
+    ``where`` names the argument in the message."""
     tokens = topic.lstrip("/").split("/") if isinstance(topic, str) else [""]
     if not all(t and (t[0].isalpha() or t[0] == "_") and t.replace("_", "").isalnum()
                for t in tokens) or "//" in topic:  # fmt: skip
-        raise DrakeRelaxError(f"topic: {topic!r} is not a ROS 2 topic name (e.g. {DEFAULT_TOPIC})")
+        raise DrakeRelaxError(
+            f"{where}: {topic!r} is not a ROS 2 topic name (e.g. {DEFAULT_TOPIC})"
+        )
     return topic
 
 
