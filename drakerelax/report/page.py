@@ -55,14 +55,16 @@ def report_html(result, scenario):
 _CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0 auto;
        max-width: 1200px; padding: 0 1.2em 3em; color: #222; }
-h1 { font-size: 1.5em; margin-bottom: 0.2em; } h2 { margin-top: 1.6em; }
-.meta { color: #666; font-size: 0.9em; }
+h1 { font-size: 1.4em; margin: 0.5em 0 0.1em; } h2 { margin-top: 1.6em; }
+.meta { color: #666; font-size: 0.9em; } header .meta { margin: 0.2em 0; }
+.headline { font-size: 1.05em; margin: 0.2em 0; }
+.legend { margin: 0.4em 0; line-height: 1.6; } .legend .entry { white-space: nowrap; }
 table { border-collapse: collapse; font-size: 0.92em; }
 th, td { border: 1px solid #ccc; padding: 3px 8px; text-align: left; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
 tr.outside td { background: #fdd; }
 .ok { color: #070; font-weight: bold; } .bad { color: #b00; font-weight: bold; }
-#scene-frame { width: 100%; height: 640px; border: 1px solid #bbb; }
+#scene-frame { width: 100%; height: 660px; border: 1px solid #bbb; }
 .legend span.swatch { display: inline-block; width: 1.6em; height: 0.8em;
                       margin: 0 0.3em 0 1em; vertical-align: middle; border: 1px solid #888; }
 figure { margin: 1.2em 0; } figure img { max-width: 100%; }
@@ -98,10 +100,14 @@ _SCRIPT = """
 
 def _page(result, scenario, scene, roles, plots, elapsed_s):
     title = f"drakerelax report — {result.scenario.name}"
-    legend = "".join(
-        f'<span class="swatch" style="background:{_css_colour(colour)}"></span>{html.escape(text)}'
+    legend = " ".join(
+        f'<span class="entry"><span class="swatch" style="background:{_css_colour(colour)}">'
+        f"</span>{html.escape(text)}</span>"
         for colour, text in _legend(
-            roles, result.initial_trajectory is not None, scenario.robot.obstacles
+            roles,
+            result.initial_trajectory is not None,
+            scenario.robot.obstacles,
+            scenario.volumes,
         )
     )
     figures = "\n".join(
@@ -122,24 +128,24 @@ def _page(result, scenario, scene, roles, plots, elapsed_s):
 <body>
 <header>
 <h1>{html.escape(title)}</h1>
+<p class="headline">{html.escape(_headline(result))}</p>
 <p class="meta">drakerelax {html.escape(_package_version("drakerelax"))}, Drake
 {html.escape(str(drake_version))}; generated {time.strftime("%Y-%m-%d %H:%M:%S")} in
 {elapsed_s:.1f} s from the saved result (the optimisation is not re-run).</p>
 </header>
+<section id="scene">
+<p class="legend">{legend}</p>
+<iframe id="scene-frame" title="Meshcat scene of the robot, via-volumes and tool paths"
+ srcdoc="{html.escape(scene, quote=True)}"></iframe>
+<p class="meta">3D scene: drag to orbit, scroll to zoom. The animation loops at real time
+(T = {result.duration_s:g} s); the controls (top right of the view, "Animations") pause
+and scrub it, and the scene tree hides items (<code>drake/robot/initial</code> is the
+ghost). <a href="#scene-only">Full-window view</a> (<a href="#">back</a>).</p>
+</section>
 <section id="summary">
 <h2>Summary</h2>
 {_summary_table(result, scenario)}
 {_violations_html(result)}
-</section>
-<section id="scene">
-<h2>3D scene</h2>
-<p class="legend">{legend}</p>
-<p class="meta">Drag to orbit, scroll to zoom. The animation loops at real time
-(T = {result.duration_s:g} s); the controls (top right of the view, "Animations") pause
-and scrub it, and the scene tree hides items (<code>drake/robot/initial</code> is the
-ghost). <a href="#scene-only">Full-window view</a> (<a href="#">back</a>).</p>
-<iframe id="scene-frame" title="Meshcat scene of the robot, via-volumes and tool paths"
- srcdoc="{html.escape(scene, quote=True)}"></iframe>
 </section>
 <section id="plots">
 <h2>Plots</h2>
@@ -158,18 +164,32 @@ kinematics).</p>
 """
 
 
-#: Legend text of each volume-glyph colour role, in legend order.
+#: Legend text of each volume-glyph colour role, in legend order ("target": see
+#: :func:`_target_text`).
 _ROLE_TEXT = {
-    "volume": "via-volumes (truncated-cone shells)",
-    "ball": "pose balls (position tolerance)",
-    "axis_cone": "approach-axis cones",
-    "target": "isocenter / targets",
+    "volume": "truncated-cone shells (where the tool may be)",
+    "ball": "pose balls (where the tool point may be)",
+    "axis_cone": "approach-axis cones (how far the tool axis may tilt)",
+    "target": "",
 }
 
 
-def _legend(roles, with_ghost, obstacles=()):
+def _target_text(volumes):
+    """What the red spheres are in this task: the apexes the cones' tools point at."""
+    cones = [v for v in volumes if v.kind == "truncated_cone"]
+    apexes = {tuple(np.round(np.asarray(v.apex, float), 9)) for v in cones}
+    if len(cones) == 1:
+        return "apex of the cone (the point the tool aims at)"
+    if len(apexes) == 1:
+        (p,) = apexes
+        where = ", ".join(f"{x:.3g}" for x in p)
+        return f"common apex of the {len(cones)} cones at ({where}) m (the point the tool aims at)"
+    return f"apexes of the {len(cones)} cones ({len(apexes)} points the tool aims at)"
+
+
+def _legend(roles, with_ghost, obstacles=(), volumes=()):
     """(colour, text) of what the scene holds: robots, the volume glyphs drawn, paths,
-    obstacles.
+    obstacles, named as what they are in this task.
 
     The robots keep their model's own colours, so their swatch is a neutral grey."""
     entries = [((0.55, 0.55, 0.55, 1.0), "robot (model colours), optimised trajectory")]
@@ -178,11 +198,25 @@ def _legend(roles, with_ghost, obstacles=()):
 
     if with_ghost:
         entries.append(((0.55, 0.55, 0.55, GHOST_OPACITY), "ghost robot, initial trajectory"))
-    entries += [(COLOURS[role], text) for role, text in _ROLE_TEXT.items() if role in roles]
+    entries += [
+        (COLOURS[role], text or _target_text(volumes))
+        for role, text in _ROLE_TEXT.items()
+        if role in roles
+    ]
     if with_ghost:
         entries.append((COLOURS["nominal_path"], "nominal (initial) tool path"))
     entries.append((COLOURS["optimised_path"], "optimised tool path"))
     return entries
+
+
+def _headline(result):
+    """The result in one line, for the top of the page."""
+    verdict = "feasible" if result.feasible else "NOT feasible"
+    return (
+        f"{result.cost_name} {result.initial_cost:.4g} → {result.cost:.4g} {result.units} "
+        f"({result.reduction:.2f}×, {result.method}), {verdict}; "
+        f"{len(result.via_points)} via-points, T = {result.duration_s:g} s"
+    )
 
 
 def _package_version(name):

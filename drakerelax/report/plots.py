@@ -65,8 +65,9 @@ def _plots(result, scenario):
         [
             (
                 "clearance",
-                "Clearance to the obstacles over time, against the margin",
-                _clearance_figure(result),
+                "Clearance over time (the pair nearest its margin at each sample), "
+                "against each pair's margin",
+                _clearance_figure(result, scenario),
             )
         ]
         if getattr(result, "clearance", None) is not None
@@ -126,8 +127,10 @@ def _cost_figure(result):
     return figure
 
 
-def _clearance_figure(result):
-    """The smallest distance (Drake's scene graph, every sample) over time."""
+def _clearance_figure(result, scenario):
+    """The distance of the pair nearest its margin (Drake's scene graph, every sample)
+    over time, against each pair's margin: the obstacles' when there are obstacles, the
+    robot's against itself when self-collision is checked."""
     figure = _figure(10, 3.2)
     axes = figure.subplots()
     for clearance, label, style in (
@@ -137,20 +140,23 @@ def _clearance_figure(result):
         if clearance is not None:
             axes.plot(clearance.t, 1e3 * clearance.distance, style, label=label)
     c = result.clearance
-    # One margin per pair: the obstacles', and the robot's against itself when checked.
-    margins = {"margin (obstacles)": c.min_distance}
-    if c.self_margin is not None and c.self_margin != c.min_distance:
-        margins["margin (self)"] = c.self_margin
+    margins = {}
+    if scenario.robot.obstacles:
+        margins["margin to the obstacles"] = c.min_distance
+    if c.self_margin is not None:
+        margins["margin to itself"] = c.self_margin
     for (label, value), style in zip(margins.items(), ("-", "--")):
         axes.axhline(1e3 * value, color="tab:red", lw=1, ls=style, label=label)
     axes.axhline(0.0, color="black", lw=0.5)
+    against = "the robot against itself" if c.is_self_pair else "to an obstacle"
     axes.set(
         xlabel="t (s)",
         ylabel="clearance (mm)",
-        title=f"closest: {1e3 * c.min_clearance_m:.1f} mm, {c.pair[0]} – {c.pair[1]} "
-        f"at {c.time_s:.2f} s",
+        title=f"closest to its margin: {1e3 * c.min_clearance_m:.1f} mm ({against})\n"
+        f"{c.pair[0]} – {c.pair[1]} at {c.time_s:.2f} s",
     )
-    axes.legend(fontsize=8)
+    axes.title.set_fontsize(10)
+    figure.legend(loc="outside right upper", fontsize=8, frameon=False)
     axes.grid(alpha=0.3)
     return figure
 
@@ -211,16 +217,30 @@ def _jerk_figure(result, samples, initial):
 
 
 def _limits_figure(result, scenario, samples, initial):
+    """|q̇| and |q̈| as fractions of their limits; a panel whose joints have no limit says
+    so in one line instead of an empty frame. The joints' legend sits above the panels
+    and the limit's label right of them, so neither covers the other or a curve."""
     robot = scenario.robot
-    figure = _figure(10, 6)
+    nq = samples.q.shape[1]
+    figure = _figure(10, 6.4)
     axes = figure.subplots(2, 1, sharex=True)
-    colours = [f"C{j}" for j in range(samples.q.shape[1])]
+    colours = [f"C{j}" for j in range(nq)]
+    drawn = {}
     for ax, kind, attribute, limits in (
         (axes[0], "velocity", "qd", robot.velocity_limits),
         (axes[1], "acceleration", "qdd", robot.acceleration_limits),
     ):
-        limits = np.asarray(limits, float)
+        limits = np.full(nq, np.inf) if limits is None else np.asarray(limits, float)
         known = np.isfinite(limits) & (limits > 0)
+        if not known.any():
+            ax.set_axis_off()
+            ax.text(
+                0.5, 0.5,
+                f"{kind}: nothing to plot, no joint has a limit on it (neither the model "
+                f"nor the scenario's robot.{kind}_limits gives one)",
+                ha="center", va="center", fontsize=10, transform=ax.transAxes, wrap=True,
+            )  # fmt: skip
+            continue
         scale = np.where(known, limits, 1.0)
         worst = 0.0
         for j, name in enumerate(samples.joint_names):
@@ -228,7 +248,7 @@ def _limits_figure(result, scenario, samples, initial):
                 continue
             ratio = np.abs(getattr(samples, attribute)[:, j]) / scale[j]
             worst = max(worst, float(ratio.max()))
-            ax.plot(samples.t, ratio, color=colours[j], lw=1.1, label=name)
+            drawn[name] = ax.plot(samples.t, ratio, color=colours[j], lw=1.1)[0]
             if initial is not None:
                 ax.plot(
                     initial.t,
@@ -239,20 +259,40 @@ def _limits_figure(result, scenario, samples, initial):
                     alpha=0.7,
                 )
         ax.axhline(1.0, color="black", lw=1.2, ls="--")
-        ax.text(0.0, 1.0, " limit", va="bottom", fontsize=8)
+        ax.annotate(
+            "limit", xy=(1.0, 1.0), xycoords=("axes fraction", "data"), xytext=(4, 0),
+            textcoords="offset points", va="center", ha="left", fontsize=8,
+        )  # fmt: skip
         ax.set_ylabel(f"|{kind}| / limit")
         missing = [n for n, k in zip(samples.joint_names, known) if not k]
-        note = f"; no limit for {', '.join(missing)}" if missing else ""
-        ax.set_title(
-            f"{kind}: optimised (solid), initial (dotted); "
-            f"peak {100 * worst:.0f} % of its limit{note}",
-            fontsize=10,
-        )
+        title = f"{kind}: peak {100 * worst:.0f} % of its limit"
+        if missing:
+            title += f"\n(no {kind} limit for {_short_list(missing)})"
+        ax.set_title(title, fontsize=10)
         ax.set_ylim(0.0, max(1.1, 1.05 * worst))
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, ncol=min(6, samples.q.shape[1]), loc="upper right")
-    axes[1].set_xlabel("t (s)")
+    from matplotlib.lines import Line2D
+
+    handles = list(drawn.values()) + [
+        Line2D([], [], color="gray", lw=1.1, label="optimised"),
+        Line2D([], [], color="gray", lw=0.7, ls=":", label="initial"),
+    ]
+    labels = list(drawn) + ["optimised (solid)", "initial (dotted)"]
+    # One row when the names fit the figure's width (≈ 110 characters at this size), else two.
+    wide = sum(len(label) + 6 for label in labels) > 110
+    columns = math.ceil(len(labels) / 2) if wide else len(labels)
+    figure.legend(handles, labels, loc="outside upper center", ncol=columns, fontsize=8,
+                  frameon=False)  # fmt: skip
+    shown = axes[1] if axes[1].axison else axes[0]
+    shown.tick_params(labelbottom=True)
+    shown.set_xlabel("t (s)")
     return figure
+
+
+def _short_list(names, at_most=4):
+    """``a, b, c`` or ``a, b, c and 3 more``: a list that fits a title."""
+    shown = ", ".join(names[:at_most])
+    return shown if len(names) <= at_most else f"{shown} and {len(names) - at_most} more"
 
 
 # --- feasibility plots (notebooks) ---------------------------------------------------------
