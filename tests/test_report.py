@@ -315,6 +315,101 @@ def test_browser_draws_the_scene_and_decodes_every_plot(chromium, generated, tmp
     assert (coloured & (blue > red + 0.15)).sum() > 50, "no via-volume in the view"
 
 
+def test_first_screen_shows_the_scene_at_1200_by_900(chromium, generated, tmp_path):
+    """At 1200×900 the page opens on the 3D scene: the browser's own layout puts most of
+    the view inside the first screen, and the screenshot of that screen shows the robot
+    (orange) and the volumes (blue) in it, below the one-line legend."""
+    url = generated["path"].resolve().as_uri()
+    dom = _run_chromium(chromium, url, "--dump-dom")
+    box = re.search(r'data-scene-box="(-?\d+),(-?\d+),(\d+),(\d+)"', dom.stdout)
+    assert box, dom.stderr[-2000:]
+    left, top, width, height = map(int, box.groups())
+    assert top < 300 and height >= 500 and top + height <= 900 + 0.2 * height
+    assert width >= 1000
+    shot = tmp_path / "first-screen.png"
+    run = _run_chromium(chromium, url, f"--screenshot={shot}")
+    assert shot.is_file(), run.stderr[-2000:]
+    from matplotlib.image import imread
+
+    pixels = imread(shot)[..., :3]
+    assert pixels.shape[:2] == (900, 1200)
+    view = pixels[top : min(900, top + height), left : left + width]
+    red, green, blue = view[..., 0], view[..., 1], view[..., 2]
+    coloured = view.max(axis=2) - view.min(axis=2) > 0.25
+    orange = coloured & (red > 0.5) & (red > green + 0.2) & (green > blue)
+    assert orange.mean() > 0.003, "no robot on the first screen"
+    assert (coloured & (blue > red + 0.15)).sum() > 50, "no via-volume on the first screen"
+    text = generated["text"]
+    assert text.index('id="scene-frame"') < text.index('<section id="summary">')
+
+
+def _overlaps(a, b):
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def _plot_layout_problems(figure):
+    """Titles outside the figure, and legends over a title or a text label, by the
+    drawn extents of the artists (matplotlib's renderer)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(figure)  # the report's figures have no pyplot canvas
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    page = figure.bbox
+    problems = []
+    texts, legends = [], list(figure.legends)
+    for ax in figure.axes:
+        if not ax.get_visible():
+            continue
+        legends += [ax.get_legend()] if ax.get_legend() else []
+        texts += [ax.title] + [t for t in ax.texts if t.get_visible()]
+    texts += [figure._suptitle] if figure._suptitle else []
+    for text in texts:
+        if not text.get_text():
+            continue
+        extent = text.get_window_extent(renderer)
+        if extent.x0 < page.x0 - 1 or extent.x1 > page.x1 + 1 or extent.y1 > page.y1 + 1:
+            problems.append(f"clipped: {text.get_text()!r}")
+        for legend in legends:
+            if _overlaps(legend.get_window_extent(renderer), extent):
+                problems.append(f"legend over {text.get_text()!r}")
+    return problems
+
+
+def test_no_legend_covers_a_label_and_no_title_is_clipped(small, small_result):
+    from drakerelax.report.plots import figures
+
+    for key, figure in figures(small_result, small).items():
+        assert _plot_layout_problems(figure) == [], key
+
+
+def test_a_plot_without_limits_says_why_in_one_line(ur5e):
+    """The UR5e's long joint names made the old title of an empty frame run off both
+    edges (the layout check above finds it); now the panel says why in one line."""
+    from small_case import strict_ur5e_yaml
+
+    from drakerelax.report.plots import figures
+
+    scenario = dr.scenario_from_yaml(strict_ur5e_yaml(ur5e, 4, 3.0))
+    result = dr.optimize(scenario, iterations=1)
+    scenario.robot.acceleration_limits = np.full(scenario.robot.num_positions, np.inf)
+    figure = figures(result, scenario)["limits"]
+    velocity, acceleration = figure.axes[:2]
+    assert velocity.axison and velocity.lines and not acceleration.axison
+    (line,) = [t.get_text() for t in acceleration.texts]
+    assert line.startswith("acceleration: nothing to plot, no joint has a limit on it")
+    assert "\n" not in line and _plot_layout_problems(figure) == []
+
+
+def test_legend_names_the_glyphs_of_this_task(small, generated):
+    legend = re.search(r'<p class="legend">(.*?)</p>', generated["text"], re.S).group(1)
+    apex = {tuple(np.round(v.apex, 9)) for v in small.volumes}
+    assert len(apex) == 1  # the small arc's cones share the isocenter
+    where = ", ".join(f"{x:.3g}" for x in next(iter(apex)))
+    assert f"common apex of the {len(small.volumes)} cones at ({where}) m" in legend
+    assert "isocenter / targets" not in legend and "pose balls" not in legend
+
+
 # --- the command line -------------------------------------------------------------------------
 def test_cli_optimize_report(tmp_path, capsys):
     from drakerelax.cli import main

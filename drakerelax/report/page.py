@@ -76,7 +76,8 @@ body.scene-only #scene-frame { position: fixed; inset: 0; width: 100vw; height: 
 """
 
 # Marks the page once every plot image has decoded (checked by the browser test):
-# body[data-images] = "decoded/total", body[data-images-ok] = "true" or "false".
+# body[data-images] = "decoded/total", body[data-images-ok] = "true" or "false";
+# body[data-scene-box] = "left,top,width,height" of the 3D view at load.
 # "#scene-only" shows the 3D view alone, filling the window.
 _SCRIPT = """
 (function () {
@@ -85,6 +86,10 @@ _SCRIPT = """
   }
   window.addEventListener("hashchange", layout);
   layout();
+  // Where the 3D view lies in the window (CSS px), for the browser test of the first screen.
+  var frame = document.getElementById("scene-frame").getBoundingClientRect();
+  document.body.setAttribute("data-scene-box", [frame.left, frame.top, frame.width,
+                                                 frame.height].map(Math.round).join(","));
   var images = Array.prototype.slice.call(document.querySelectorAll("img"));
   Promise.all(images.map(function (img) {
     return img.decode().then(function () { return img.naturalWidth > 0; },
