@@ -5,6 +5,7 @@ for a scalar time, and an unknown scenario name answered with the bundled ones."
 import argparse
 import csv
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -78,6 +79,9 @@ def test_check_lists_what_it_verified(saved):
     assert f"checked: membership: {len(points)} of {len(points)} via-points inside" in text
     assert f"checked: limits: position, velocity, acceleration on {len(rows)} rows" in text
     assert "checked: cost: max_joint_jerk" in text
+    summary = json.loads((out / "summary.json").read_text())
+    found = re.search(r"checked: envelope: shortest traversal ([\d.]+) s by toppra", text)
+    assert found and float(found.group(1)) == pytest.approx(summary["min_duration_s"], rel=0.02)
     done = run_cli("check", folder / "small.yaml", out)
     assert done.returncode == 0 and "checked: membership" in done.stdout, done.stderr
 

@@ -35,6 +35,7 @@ from scipy.interpolate import CubicSpline
 
 from drakerelax.check.clearance import TOL_M as CLEARANCE_TOL_M
 from drakerelax.check.limits import check_limits
+from drakerelax.testing.rederived import envelope_check, verified_lines
 from drakerelax.testing.report import CheckReport, Clearance, Finding, ViaPointCheck
 
 #: Relative slack on the velocity and acceleration limits for the finite differences.
@@ -334,7 +335,11 @@ def check_result(scenario, out_dir):
         )
     if summary.get("feasible") is True and violations:
         notes.append("summary.json says feasible, the re-derived limits do not")
-    verified = _verified(robot, t, via, cost_name, cost, reported, units, clearance)
+    envelope_line, envelope_finding = envelope_check(robot, t[rows], q[rows], summary)
+    if envelope_finding is not None:
+        findings.append(envelope_finding)
+    verified = verified_lines(robot, t, via, cost_name, cost, reported, units, clearance)
+    verified.append(envelope_line)
     return CheckReport(
         scenario_name=summary.get("scenario", scenario.name),
         out_dir=out_dir,
@@ -356,30 +361,3 @@ def check_result(scenario, out_dir):
         notes=notes,
         verified=verified,
     )
-
-
-def _verified(robot, t, via, cost_name, cost, reported, units, clearance):
-    """One line per thing :func:`check_result` re-derived, for ``str(report)``."""
-    inside = sum(v.inside for v in via)
-    bounds = ["position"] + [
-        name
-        for name, limits in (
-            ("velocity", robot.velocity_limits),
-            ("acceleration", robot.acceleration_limits),
-        )
-        if limits is not None and np.isfinite(limits).any()
-    ]
-    lines = [
-        f"membership: {inside} of {len(via)} via-points inside their volumes "
-        "(forward kinematics of the saved q)",
-        f"limits: {', '.join(bounds)} on {len(t)} rows of trajectory.csv "
-        "(finite differences of the saved positions)",
-    ]
-    if cost is not None:
-        lines.append(
-            f"cost: {cost_name} {cost:.6g} {units} by finite differences "
-            f"(summary.json: {reported:.6g})"
-        )
-    if clearance is not None:
-        lines.append(f"clearance: {clearance} (Drake's signed distances on every row)")
-    return lines

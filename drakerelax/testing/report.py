@@ -18,7 +18,8 @@ class Finding:
 
     ``kind`` is ``position``, ``velocity``, ``acceleration`` (joint limits on the grid),
     ``via_point``, ``cost``, ``trajectory`` (the files disagree with each other),
-    ``file`` or ``collision``.
+    ``file``, ``collision`` or ``envelope`` (summary.json's shortest traversal
+    not found again by toppra on trajectory.csv).
     """
 
     kind: str
