@@ -20,7 +20,12 @@ def run(args):
     scenario = load_scenario(args.scenario)
     robot = scenario.robot
     branches = seed_branches(
-        robot, scenario.volumes, scenario.motion_law, scenario.cost, scenario.sample_rate_hz
+        robot,
+        scenario.volumes,
+        scenario.motion_law,
+        scenario.cost,
+        scenario.sample_rate_hz,
+        scenario.clearance,  # each branch's nominal path checked for collisions too
     )
     how = (
         "closed-form IK"
