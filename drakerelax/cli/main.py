@@ -49,10 +49,12 @@ def _check_arguments(args):
 
 
 def main(argv=None):
-    startup.imports_done()
+    # Until the try below, a Ctrl-C is still startup's (exit 130, no traceback): parsing
+    # the arguments and installing the handlers must not open a window without either.
     args = build_parser().parse_args(argv)
     received, restore = _interrupt_on_signals()
     try:
+        startup.imports_done()
         _check_arguments(args)
         out = getattr(args, "out", None)
         from drakerelax.io import output_lock
