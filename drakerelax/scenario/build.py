@@ -360,8 +360,7 @@ class Scenario:
         check_sweep(spec)
         self._choose_seed()
 
-    def __repr__(self):
-        return scenario_repr(self)
+    __repr__ = scenario_repr
 
     def _choose_seed(self):
         """Without ``robot.q_seed``: the cheapest IK branch that completes the chain."""
