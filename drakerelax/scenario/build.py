@@ -20,6 +20,7 @@ from drakerelax.limits import MAX_SAMPLES, MIN_JOINT_LIMIT, one_line, quote
 from drakerelax.motion import MOTION_LAW_TYPES
 from drakerelax.robot import PACKAGE_NAME, Robot, models_dir, resolve_model
 from drakerelax.robot.obstacles import check_names, obstacle
+from drakerelax.scenario.describe import scenario_repr
 from drakerelax.scenario.schema import ClearanceSpec, OptimizerSpec
 from drakerelax.scenario.settings import check_optimizer
 from drakerelax.scenario.shorthands import expand
@@ -382,6 +383,8 @@ class Scenario:
         check_sweep(spec)
         self._choose_seed()
 
+    __repr__ = scenario_repr
+
     def _choose_seed(self):
         """Without ``robot.q_seed``: the cheapest IK branch that completes the chain."""
         self.seed_choice = self.seed_note = None
@@ -390,8 +393,9 @@ class Scenario:
         from drakerelax.scenario.seed import choose_branch, seed_branches
 
         branches = seed_branches(
-            self.robot, self.volumes, self.motion_law, self.cost, self.sample_rate_hz
-        )
+            self.robot, self.volumes, self.motion_law, self.cost, self.sample_rate_hz,
+            getattr(self, "clearance", None),
+        )  # fmt: skip
         robot = self.robot
         best = choose_branch(branches, robot.position_lower, robot.position_upper)
         self.seed_choice = best
@@ -532,9 +536,7 @@ def scenario_path(name):
     path = Path(text).expanduser()
     if path.is_file() or path.suffix or "/" in text or "\\" in text:
         return path
-    if (models_dir() / "scenarios" / f"{text}.yaml").is_file():
-        return bundled_scenario(text)
-    return path
+    return bundled_scenario(text)  # a bare name: a bundled scenario, or the list of them
 
 
 def scenario_from_yaml(text, base_dir="."):
@@ -547,5 +549,8 @@ def bundled_scenario(name):
     path = models_dir() / "scenarios" / f"{name}.yaml"
     if not path.is_file():
         available = sorted(p.stem for p in (models_dir() / "scenarios").glob("*.yaml"))
-        raise ScenarioError(f"no bundled scenario '{name}' (available: {', '.join(available)})")
+        raise ScenarioError(
+            f"{quote(str(name))}: no such file, and no bundled scenario of that name "
+            f"(bundled: {', '.join(available)})"
+        )
     return path
