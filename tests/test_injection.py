@@ -9,6 +9,7 @@ import re
 import numpy as np
 import pytest
 import yaml
+from test_rosbag2 import read_bag
 
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.io.program import FORMATS, SavedTrajectory, render
@@ -68,7 +69,7 @@ def test_a_scenario_name_with_a_line_break_or_control_character_is_refused(name)
 
 
 @pytest.mark.parametrize("name", EVIL)
-def test_a_joint_or_scenario_name_in_result_files_is_refused_or_escaped(name):
+def test_a_joint_or_scenario_name_in_result_files_is_refused_or_escaped(name, tmp_path):
     joints = [name] + JOINTS[1:]
     if not name.isprintable():
         with pytest.raises(DrakeRelaxError) as error:
@@ -83,6 +84,11 @@ def test_a_joint_or_scenario_name_in_result_files_is_refused_or_escaped(name):
         joints = JOINTS
     for saved in (_saved(joints), _saved(JOINTS, scenario=name)):
         for format in FORMATS:
+            if format == "rosbag2":  # a binary bag: the names are CDR strings, read back whole
+                bag = FORMATS[format].write(saved.sample(), tmp_path / "bag", None)
+                ((_, _, _, message),) = read_bag(bag)
+                assert list(message.joint_names) == list(saved.joint_names)
+                continue
             text = render(saved, format)
             if format == "ros2":
                 message = yaml.safe_load(text)
