@@ -1,309 +1,42 @@
-"""Building the problem from the schema values: robot, via-volumes, motion law, cost and
-settings, checked, as a :class:`Scenario`; and the loaders of files and bundled names.
+"""The problem built from the schema values, as a :class:`Scenario` (the robot, the
+via-volumes and the motion law come from :mod:`build_robot`, :mod:`build_volumes` and
+:mod:`build_law`), and the loaders of files and bundled names.
 """
 
-import copy
-import dataclasses
 import logging
-import math
-import re
-import typing
 import warnings
 from pathlib import Path
 
-import numpy as np
-from pydrake.math import RigidTransform, RollPitchYaw
-
-from drakerelax._validate import vector3
 from drakerelax.costs import COSTS
-from drakerelax.errors import DrakeRelaxError, ModelError, ScenarioError
-from drakerelax.limits import MAX_SAMPLES, MIN_JOINT_LIMIT, one_line, quote
-from drakerelax.motion import MOTION_LAW_TYPES
-from drakerelax.robot import PACKAGE_NAME, Robot, models_dir, resolve_model
-from drakerelax.robot.obstacles import check_names, obstacle
-from drakerelax.scenario.schema import ClearanceSpec, OptimizerSpec
+from drakerelax.errors import DrakeRelaxError, ScenarioError
+from drakerelax.limits import one_line, quote
+from drakerelax.robot import PACKAGE_NAME, models_dir
+from drakerelax.scenario.build_law import build_motion_law, check_samples
+from drakerelax.scenario.build_robot import (
+    build_base_region,
+    build_clearance,
+    build_home,
+    build_robot,
+    check_placement,
+)
+from drakerelax.scenario.build_volumes import build_volumes
+from drakerelax.scenario.schema import OptimizerSpec
 from drakerelax.scenario.settings import check_optimizer
-from drakerelax.scenario.shorthands import expand
+from drakerelax.scenario.sweep import check_sweep, sweep_variants
 from drakerelax.scenario.yaml_checks import load_spec, parse_spec
-from drakerelax.volumes import VOLUME_TYPES
 
-
-def _one_of(spec, where):
-    chosen = [f.name for f in dataclasses.fields(spec) if getattr(spec, f.name) is not None]
-    if len(chosen) != 1:
-        names = ", ".join(f.name for f in dataclasses.fields(spec))
-        raise ScenarioError(
-            f"{where}: set exactly one of {names}"
-            + (f" (got {', '.join(chosen)})" if chosen else "")
-        )
-    return chosen[0], getattr(spec, chosen[0])
-
-
-def build_volumes(spec):
-    for i, entry in enumerate(spec.path):
-        _one_of(entry, f"path[{i}]")  # before a shorthand hides a second key
-    volumes = []
-    for i, entry in enumerate(expand(spec).path):
-        kind, values = _one_of(entry, f"path[{i}]")
-        try:
-            # Each *Spec's fields are its volume class's constructor arguments.
-            arguments = {f.name: getattr(values, f.name) for f in dataclasses.fields(values)}
-            volumes.append(VOLUME_TYPES[kind](**arguments))
-        except DrakeRelaxError as error:
-            raise ScenarioError(f"path[{i}].{error}") from None
-    if len(volumes) < 2:
-        raise ScenarioError(f"path: needs at least 2 via-volumes, got {len(volumes)}")
-    return volumes
-
-
-def build_motion_law(spec):
-    kind, values = _one_of(spec.motion_law, "motion_law")
-    try:
-        # An s_curve law comes unbound: the evaluator gives it the nominal path length.
-        return MOTION_LAW_TYPES[kind].from_spec(values)
-    except DrakeRelaxError as error:
-        raise ScenarioError(str(error)) from None
-
-
-def build_robot(spec, base_dir):
-    r = spec.robot
-    if not r.model:
-        raise ScenarioError("robot.model: missing (a file path or package:// URL)")
-    if not r.tool_frame:
-        raise ScenarioError("robot.tool_frame: missing")
-    X_WB = RigidTransform(
-        RollPitchYaw(np.radians(_vec3(r.base_rpy_deg, "robot.base_rpy_deg"))),
-        _vec3(r.base_position, "robot.base_position"),
-    )
-    try:
-        try:
-            robot = Robot(
-                resolve_model(r.model, base_dir),
-                r.tool_frame,
-                r.base_frame,
-                X_WB=X_WB,
-                ik=r.ik,
-                obstacles=build_obstacles(spec),
-            )
-        except RuntimeError as error:  # Drake's own checks, past the parser
-            first = str(error).strip().splitlines()[0] if str(error).strip() else "failed"
-            raise ModelError(
-                f"robot.model: cannot build the robot: {one_line(first, 150)}"
-            ) from None
-        _check_model_limits(robot)
-        if r.acceleration_limits is not None:
-            robot.acceleration_limits = _joint_limits(
-                robot, "robot.acceleration_limits", r.acceleration_limits
-            )
-        if r.jerk_limits is not None:
-            robot.jerk_limits = _joint_limits(robot, "robot.jerk_limits", r.jerk_limits)
-        # No q_seed: None, and the Scenario picks the IK branch (drakerelax.scenario.seed).
-        q_seed = robot.check_joint_vector("robot.q_seed", r.q_seed) if r.q_seed else None
-    except DrakeRelaxError as error:
-        raise ScenarioError(str(error)) from None
-    if q_seed is not None and not robot.within_position_limits(q_seed):
-        raise ScenarioError("robot.q_seed: outside the joint position limits")
-    return robot, q_seed
-
-
-def build_obstacles(spec):
-    """The checked obstacles of ``environment`` (one-line errors naming the entry)."""
-    obstacles = []
-    for i, entry in enumerate(spec.environment):
-        kind, values = _one_of(entry, f"environment[{i}]")
-        obstacles.append(obstacle(kind, values, f"environment[{i}].{kind}"))
-    check_names(obstacles)
-    return obstacles
-
-
-def build_clearance(spec):
-    """The clearance to keep: the scenario's, or the default when it has obstacles (None
-    when it has neither)."""
-    if spec.clearance is None:
-        return ClearanceSpec() if spec.environment else None
-    c = spec.clearance
-    if not (math.isfinite(c.min_distance) and 0 <= c.min_distance <= 10):
-        raise ScenarioError(f"clearance.min_distance: must be in [0, 10] m, got {c.min_distance}")
-    return c
-
-
-def _joint_limits(robot, key, values):
-    """A per-joint limit vector: positive, finite, and not below MIN_JOINT_LIMIT."""
-    values = robot.check_joint_vector(key, values, positive=True)
-    if np.any(values < MIN_JOINT_LIMIT):
-        bad = int(np.flatnonzero(values < MIN_JOINT_LIMIT)[0])
-        raise ScenarioError(
-            f"{key}: value for joint {robot.joint_names[bad]} must be at least "
-            f"{MIN_JOINT_LIMIT:g}, got {values[bad]:g}"
-        )
-    return values
-
-
-def _check_model_limits(robot):
-    """The model's own limits: lower ≤ upper, velocity limits not vanishingly small."""
-    names = robot.joint_names
-    for k in np.flatnonzero(~(robot.position_lower <= robot.position_upper)):
-        raise ModelError(f"robot.model: joint {names[k]}: lower position limit above the upper")
-    for key, limits in (
-        ("velocity", robot.velocity_limits),
-        ("acceleration", robot.acceleration_limits),
-    ):
-        for k in np.flatnonzero(~(limits >= MIN_JOINT_LIMIT)):
-            raise ModelError(
-                f"robot.model: joint {names[k]}: {key} limit {limits[k]:g} is below "
-                f"{MIN_JOINT_LIMIT:g}"
-            )
-
-
-def build_home(spec, robot):
-    """``robot.home`` as a joint vector within the position limits, or None."""
-    if spec.robot.home is None:
-        return None
-    try:
-        home = robot.check_joint_vector("robot.home", spec.robot.home)
-    except DrakeRelaxError as error:
-        raise ScenarioError(str(error)) from None
-    if not robot.within_position_limits(home):
-        raise ScenarioError("robot.home: outside the joint position limits")
-    return home
-
-
-def _vec3(v, where):
-    return vector3(v, where, ScenarioError)
-
-
-#: The objectives of the placement search (drakerelax.search.placement).
-PLACEMENT_OBJECTIVES = ("cost", "min_duration", "both")
-#: At most this many placement samples, and sweep values, per file.
-MAX_PLACEMENT_SAMPLES = 4096
-MAX_SWEEP_VALUES = 1000
-
-
-def build_base_region(spec):
-    """``robot.base_region`` checked: (position_min, position_max, yaw_deg) as arrays, or
-    None."""
-    region = spec.robot.base_region
-    if region is None:
-        return None
-    low = _vec3(region.position_min, "robot.base_region.position_min")
-    high = _vec3(region.position_max, "robot.base_region.position_max")
-    for k in np.flatnonzero(low > high):
-        raise ScenarioError(
-            f"robot.base_region.position_min: {'xyz'[k]} = {low[k]:g} m is above "
-            f"position_max's {high[k]:g} m"
-        )
-    yaw = np.asarray(region.yaw_deg, float)
-    if yaw.shape != (2,):
-        raise ScenarioError(
-            f"robot.base_region.yaw_deg: expected [min, max], got {len(region.yaw_deg)} numbers"
-        )
-    if not (-180.0 <= yaw[0] <= yaw[1] <= 180.0):
-        raise ScenarioError(
-            f"robot.base_region.yaw_deg: need -180 ≤ min ≤ max ≤ 180, got [{yaw[0]:g}, {yaw[1]:g}]"
-        )
-    return low, high, yaw
-
-
-def check_placement(spec):
-    """``placement`` checked (it needs ``robot.base_region``); the spec or None."""
-    p = spec.placement
-    if p is None:
-        return None
-    if spec.robot.base_region is None:
-        raise ScenarioError("placement: needs robot.base_region (where the base may stand)")
-    if p.objective not in PLACEMENT_OBJECTIVES:
-        raise ScenarioError(
-            f"placement.objective: unknown objective '{p.objective}' "
-            f"(known: {', '.join(PLACEMENT_OBJECTIVES)})"
-        )
-    if not 1 <= p.samples <= MAX_PLACEMENT_SAMPLES:
-        raise ScenarioError(
-            f"placement.samples: must be in [1, {MAX_PLACEMENT_SAMPLES}], got {p.samples}"
-        )
-    if p.max_evaluations < 1:
-        raise ScenarioError(f"placement.max_evaluations: must be ≥ 1, got {p.max_evaluations}")
-    if not 0 <= p.refine_rounds <= 20:
-        raise ScenarioError(f"placement.refine_rounds: must be in [0, 20], got {p.refine_rounds}")
-    return p
-
-
-_KEY_PART = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
-
-
-def _sweep_target(spec, key):
-    """The dataclass holding the field that ``key`` names, the field's name, its type."""
-    node, parts = spec, key.split(".") if key else [""]
-    for depth, part in enumerate(parts):
-        match = _KEY_PART.fullmatch(part)
-        if match is None:
-            raise ScenarioError(f"sweep.key: {quote(key)} is not a dotted key (a.b[0].c)")
-        name, indices = match.group(1), [int(i) for i in re.findall(r"\d+", match.group(2))]
-        if not dataclasses.is_dataclass(node) or name not in {
-            f.name for f in dataclasses.fields(node)
-        }:
-            where = ".".join(parts[:depth]) or "the scenario"
-            raise ScenarioError(f"sweep.key: {quote(key)}: {where} has no key '{name}'")
-        if depth == len(parts) - 1 and not indices:
-            hint = typing.get_type_hints(type(node))[name]
-            return node, name, hint
-        node = getattr(node, name)
-        for i in indices:
-            if not isinstance(node, list) or i >= len(node):
-                raise ScenarioError(f"sweep.key: {quote(key)}: no entry [{i}] in {name}")
-            node = node[i]
-        if node is None:
-            raise ScenarioError(f"sweep.key: {quote(key)}: {part} is not set in this file")
-    raise ScenarioError(f"sweep.key: {quote(key)} names a list entry, not a value")
-
-
-def check_sweep(spec):
-    """``sweep`` checked: the key names a number (``values``) or a list of numbers
-    (``vectors``) of this file; the spec or None."""
-    sweep = spec.sweep
-    if sweep is None:
-        return None
-    if not sweep.key:
-        raise ScenarioError("sweep.key: missing (e.g. motion_law.trapezoidal.duration)")
-    _, name, hint = _sweep_target(spec, sweep.key)
-    if typing.get_origin(hint) is typing.Union:  # Optional[X]: X
-        hint = next(a for a in typing.get_args(hint) if a is not type(None))
-    vector = typing.get_origin(hint) is list
-    given = sweep.vectors if vector else sweep.values
-    other = "values" if vector else "vectors"
-    if (sweep.vectors if not vector else sweep.values) or not given:
-        raise ScenarioError(
-            f"sweep.{'vectors' if vector else 'values'}: needed for {sweep.key} "
-            f"({'a list' if vector else 'a number'}; leave sweep.{other} out)"
-        )
-    if hint not in (float, int) and not vector:
-        raise ScenarioError(f"sweep.key: {sweep.key} is not a number or a list of numbers")
-    if len(given) > MAX_SWEEP_VALUES:
-        raise ScenarioError(f"sweep: {len(given)} values; at most {MAX_SWEEP_VALUES} are allowed")
-    if hint is int and any(v != int(v) for v in given):
-        raise ScenarioError(f"sweep.values: {sweep.key} takes whole numbers")
-    return sweep
-
-
-def sweep_variants(spec):
-    """The scenarios of a file's ``sweep``: ``[(label, spec), ...]``, one per value, each
-    without the sweep; ``[(None, spec)]`` for a file without one."""
-    sweep = check_sweep(spec)
-    if sweep is None:
-        return [(None, spec)]
-    variants = []
-    for value in sweep.vectors or sweep.values:
-        variant = copy.deepcopy(spec)
-        variant.sweep = None
-        node, name, hint = _sweep_target(variant, sweep.key)
-        if isinstance(value, list):
-            value = [float(v) for v in value]
-            text = "[" + ",".join(f"{v:g}" for v in value) + "]"
-        else:
-            value = int(value) if hint is int else float(value)
-            text = f"{value:g}"
-        setattr(node, name, value)
-        variants.append((f"{sweep.key}={text}", variant))
-    return variants
+__all__ = [
+    "Scenario",
+    "build_motion_law",
+    "build_robot",
+    "build_volumes",
+    "bundled_scenario",
+    "check_samples",
+    "load_scenario",
+    "scenario_from_yaml",
+    "scenario_path",
+    "sweep_variants",
+]
 
 
 class Scenario:
@@ -447,16 +180,6 @@ class Scenario:
             raise ScenarioError(str(error)) from None
         self._choose_seed()
         return self
-
-
-def check_samples(duration, sample_rate_hz):
-    """Raise ScenarioError when one trajectory would have more than MAX_SAMPLES samples."""
-    samples = duration * sample_rate_hz
-    if not samples <= MAX_SAMPLES:
-        raise ScenarioError(
-            f"sample_rate_hz: {sample_rate_hz:g} Hz × {duration:g} s = {samples:.4g} samples "
-            f"per trajectory; at most {MAX_SAMPLES:,} are allowed"
-        )
 
 
 def _quietly(load):

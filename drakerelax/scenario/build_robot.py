@@ -1,0 +1,177 @@
+"""The robot of a scenario: its model, base, tool, limits, seed and home, the obstacles
+of its workcell and the clearance to keep from them; and the base region of a placement
+search."""
+
+import math
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
+
+from drakerelax._validate import vector3
+from drakerelax.errors import DrakeRelaxError, ModelError, ScenarioError
+from drakerelax.limits import MIN_JOINT_LIMIT, one_line
+from drakerelax.robot import Robot, resolve_model
+from drakerelax.robot.obstacles import check_names, obstacle
+from drakerelax.scenario.build_volumes import one_of
+from drakerelax.scenario.schema import ClearanceSpec
+
+
+def build_robot(spec, base_dir):
+    r = spec.robot
+    if not r.model:
+        raise ScenarioError("robot.model: missing (a file path or package:// URL)")
+    if not r.tool_frame:
+        raise ScenarioError("robot.tool_frame: missing")
+    X_WB = RigidTransform(
+        RollPitchYaw(np.radians(_vec3(r.base_rpy_deg, "robot.base_rpy_deg"))),
+        _vec3(r.base_position, "robot.base_position"),
+    )
+    try:
+        try:
+            robot = Robot(
+                resolve_model(r.model, base_dir),
+                r.tool_frame,
+                r.base_frame,
+                X_WB=X_WB,
+                ik=r.ik,
+                obstacles=build_obstacles(spec),
+            )
+        except RuntimeError as error:  # Drake's own checks, past the parser
+            first = str(error).strip().splitlines()[0] if str(error).strip() else "failed"
+            raise ModelError(
+                f"robot.model: cannot build the robot: {one_line(first, 150)}"
+            ) from None
+        _check_model_limits(robot)
+        if r.acceleration_limits is not None:
+            robot.acceleration_limits = _joint_limits(
+                robot, "robot.acceleration_limits", r.acceleration_limits
+            )
+        if r.jerk_limits is not None:
+            robot.jerk_limits = _joint_limits(robot, "robot.jerk_limits", r.jerk_limits)
+        # No q_seed: None, and the Scenario picks the IK branch (drakerelax.scenario.seed).
+        q_seed = robot.check_joint_vector("robot.q_seed", r.q_seed) if r.q_seed else None
+    except DrakeRelaxError as error:
+        raise ScenarioError(str(error)) from None
+    if q_seed is not None and not robot.within_position_limits(q_seed):
+        raise ScenarioError("robot.q_seed: outside the joint position limits")
+    return robot, q_seed
+
+
+def build_obstacles(spec):
+    """The checked obstacles of ``environment`` (one-line errors naming the entry)."""
+    obstacles = []
+    for i, entry in enumerate(spec.environment):
+        kind, values = one_of(entry, f"environment[{i}]")
+        obstacles.append(obstacle(kind, values, f"environment[{i}].{kind}"))
+    check_names(obstacles)
+    return obstacles
+
+
+def build_clearance(spec):
+    """The clearance to keep: the scenario's, or the default when it has obstacles (None
+    when it has neither)."""
+    if spec.clearance is None:
+        return ClearanceSpec() if spec.environment else None
+    c = spec.clearance
+    if not (math.isfinite(c.min_distance) and 0 <= c.min_distance <= 10):
+        raise ScenarioError(f"clearance.min_distance: must be in [0, 10] m, got {c.min_distance}")
+    return c
+
+
+def _joint_limits(robot, key, values):
+    """A per-joint limit vector: positive, finite, and not below MIN_JOINT_LIMIT."""
+    values = robot.check_joint_vector(key, values, positive=True)
+    if np.any(values < MIN_JOINT_LIMIT):
+        bad = int(np.flatnonzero(values < MIN_JOINT_LIMIT)[0])
+        raise ScenarioError(
+            f"{key}: value for joint {robot.joint_names[bad]} must be at least "
+            f"{MIN_JOINT_LIMIT:g}, got {values[bad]:g}"
+        )
+    return values
+
+
+def _check_model_limits(robot):
+    """The model's own limits: lower ≤ upper, velocity limits not vanishingly small."""
+    names = robot.joint_names
+    for k in np.flatnonzero(~(robot.position_lower <= robot.position_upper)):
+        raise ModelError(f"robot.model: joint {names[k]}: lower position limit above the upper")
+    for key, limits in (
+        ("velocity", robot.velocity_limits),
+        ("acceleration", robot.acceleration_limits),
+    ):
+        for k in np.flatnonzero(~(limits >= MIN_JOINT_LIMIT)):
+            raise ModelError(
+                f"robot.model: joint {names[k]}: {key} limit {limits[k]:g} is below "
+                f"{MIN_JOINT_LIMIT:g}"
+            )
+
+
+def build_home(spec, robot):
+    """``robot.home`` as a joint vector within the position limits, or None."""
+    if spec.robot.home is None:
+        return None
+    try:
+        home = robot.check_joint_vector("robot.home", spec.robot.home)
+    except DrakeRelaxError as error:
+        raise ScenarioError(str(error)) from None
+    if not robot.within_position_limits(home):
+        raise ScenarioError("robot.home: outside the joint position limits")
+    return home
+
+
+def _vec3(v, where):
+    return vector3(v, where, ScenarioError)
+
+
+#: The objectives of the placement search (drakerelax.search.placement).
+PLACEMENT_OBJECTIVES = ("cost", "min_duration", "both")
+#: At most this many placement samples per file.
+MAX_PLACEMENT_SAMPLES = 4096
+
+
+def build_base_region(spec):
+    """``robot.base_region`` checked: (position_min, position_max, yaw_deg) as arrays, or
+    None."""
+    region = spec.robot.base_region
+    if region is None:
+        return None
+    low = _vec3(region.position_min, "robot.base_region.position_min")
+    high = _vec3(region.position_max, "robot.base_region.position_max")
+    for k in np.flatnonzero(low > high):
+        raise ScenarioError(
+            f"robot.base_region.position_min: {'xyz'[k]} = {low[k]:g} m is above "
+            f"position_max's {high[k]:g} m"
+        )
+    yaw = np.asarray(region.yaw_deg, float)
+    if yaw.shape != (2,):
+        raise ScenarioError(
+            f"robot.base_region.yaw_deg: expected [min, max], got {len(region.yaw_deg)} numbers"
+        )
+    if not (-180.0 <= yaw[0] <= yaw[1] <= 180.0):
+        raise ScenarioError(
+            f"robot.base_region.yaw_deg: need -180 ≤ min ≤ max ≤ 180, got [{yaw[0]:g}, {yaw[1]:g}]"
+        )
+    return low, high, yaw
+
+
+def check_placement(spec):
+    """``placement`` checked (it needs ``robot.base_region``); the spec or None."""
+    p = spec.placement
+    if p is None:
+        return None
+    if spec.robot.base_region is None:
+        raise ScenarioError("placement: needs robot.base_region (where the base may stand)")
+    if p.objective not in PLACEMENT_OBJECTIVES:
+        raise ScenarioError(
+            f"placement.objective: unknown objective '{p.objective}' "
+            f"(known: {', '.join(PLACEMENT_OBJECTIVES)})"
+        )
+    if not 1 <= p.samples <= MAX_PLACEMENT_SAMPLES:
+        raise ScenarioError(
+            f"placement.samples: must be in [1, {MAX_PLACEMENT_SAMPLES}], got {p.samples}"
+        )
+    if p.max_evaluations < 1:
+        raise ScenarioError(f"placement.max_evaluations: must be ≥ 1, got {p.max_evaluations}")
+    if not 0 <= p.refine_rounds <= 20:
+        raise ScenarioError(f"placement.refine_rounds: must be in [0, 20], got {p.refine_rounds}")
+    return p
