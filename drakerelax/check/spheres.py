@@ -15,7 +15,7 @@ from pydrake.geometry import Box, Capsule, Cylinder, Ellipsoid, Role, Sphere
 from pydrake.multibody.tree import BodyIndex
 
 from drakerelax.errors import ModelError
-from drakerelax.robot.chain import chain_poses, serial_chain
+from drakerelax.robot.chain import chain_poses, joint_path, serial_chain
 from drakerelax.robot.obstacles import NAME_PREFIX
 
 
@@ -191,18 +191,14 @@ class SphereModel:
     def _relative_chains(self, plant):
         """For each body (shallowest first): the nearest ancestor among the bodies (or
         -1, the world) and the chain from it, so that all poses take one pass."""
-        world = int(plant.world_body().index())
-        joints = {
-            int(plant.get_joint(j).child_body().index()): plant.get_joint(j)
-            for j in plant.GetJointIndices()
-        }
         ancestors = {}
         for b in self.bodies:
-            chain_bodies, body = [], plant.get_body(BodyIndex(b))
-            while int(body.index()) != world and int(body.index()) in joints:
-                body = joints[int(body.index())].parent_body()
-                chain_bodies.append(int(body.index()))
-            ancestors[b] = chain_bodies
+            # The bodies between the world and b, nearest first (welds either way round).
+            path = joint_path(plant, plant.get_body(BodyIndex(b))) or []
+            ancestors[b] = [
+                int((joint.parent_body() if forward else joint.child_body()).index())
+                for joint, forward in reversed(path)
+            ]
         self.bodies = sorted(self.bodies, key=lambda b: len(ancestors[b]))  # shallowest first
         chains = []
         for b in self.bodies:
@@ -210,7 +206,10 @@ class SphereModel:
             start = plant.get_body(BodyIndex(parent)) if parent is not None else None
             chain = serial_chain(plant, plant.get_body(BodyIndex(b)).body_frame(), start)
             if chain is None:
-                raise ModelError("robot.model: the clearance check needs a serial chain")
+                raise ModelError(
+                    "robot.model: the clearance check needs revolute, prismatic and fixed "
+                    f"joints between the world and body '{plant.get_body(BodyIndex(b)).name()}'"
+                )
             chains.append((self.bodies.index(parent) if parent is not None else -1, chain))
         return chains
 

@@ -20,7 +20,6 @@ import numpy as np
 
 from drakerelax.report.meshes import tube_mesh
 from drakerelax.report.source import scenario_of
-from drakerelax.robot import add_model
 from drakerelax.robot.obstacles import add_obstacles
 
 #: Frames per second of the recorded animation (it plays back at real time).
@@ -104,15 +103,7 @@ def _robot_diagram(scenario, prefixes):
     robot = scenario.robot
     builder = RobotDiagramBuilder(time_step=0.0)
     plant = builder.plant()
-    base_name, X_WB = robot.base_frame_name, robot.X_WB
-    instances = []
-    for prefix in prefixes:
-        added = add_model(plant, robot.model, prefix)
-        base = next(
-            plant.GetFrameByName(base_name, i) for i in added if plant.HasFrameNamed(base_name, i)
-        )
-        plant.WeldFrames(plant.world_frame(), base, X_WB)
-        instances.append(added)
+    instances = [robot.add_to(plant, prefix) for prefix in prefixes]
     add_obstacles(plant, robot.obstacles)
     plant.Finalize()
     return builder, instances

@@ -26,6 +26,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
 from drakerelax.errors import ModelError
+from drakerelax.robot.chain import joint_path
 
 #: Geometric tolerance of the class test (unit-vector components, metres).
 GEOMETRY_TOL = 1e-9
@@ -37,29 +38,29 @@ _TWO_PI = 2.0 * math.pi
 
 
 def _chain_joints(robot):
-    """The revolute joints from the world to the tool body, base first."""
-    plant = robot.plant
-    parent_joint = {
-        int(plant.get_joint(i).child_body().index()): plant.get_joint(i)
-        for i in plant.GetJointIndices()
-    }
-    body, joints = robot.tool_frame.body(), []
-    while int(body.index()) != int(plant.world_body().index()):
-        joint = parent_joint.get(int(body.index()))
-        if joint is None:
-            raise ModelError(
-                f"analytic IK: body '{body.name()}' is not connected to the "
-                "world by a joint (not a serial chain)"
-            )
+    """The revolute joints from the world to the tool body, base first (welds on the way,
+    either way round, are fixed transforms)."""
+    path = joint_path(robot.plant, robot.tool_frame.body())
+    if path is None:
+        raise ModelError(
+            f"analytic IK: body '{robot.tool_frame.body().name()}' is not connected to the "
+            "world (not a serial chain)"
+        )
+    joints = []
+    for joint, forward in path:
         if joint.type_name() not in ("revolute", "weld"):
             raise ModelError(
                 f"analytic IK: joint '{joint.name()}' is {joint.type_name()}; "
                 "only revolute and fixed joints qualify"
             )
         if joint.type_name() == "revolute":
+            if not forward:
+                raise ModelError(
+                    f"analytic IK: joint '{joint.name()}' turns its parent link about the "
+                    "world (the model's tree is rooted beyond it)"
+                )
             joints.append(joint)
-        body = joint.parent_body()
-    return joints[::-1]
+    return joints
 
 
 def _closest_points(p, u, q, v):

@@ -14,34 +14,62 @@ kinematics.
 import numpy as np
 
 
+def joint_path(plant, body, from_body=None):
+    """The joints from the world (or from ``from_body``) to ``body``, as ``[(joint,
+    forward), ...]`` in that order, or None when the two are not connected.
+
+    A joint may be walked from child to parent (``forward`` False): a URDF's ``base``
+    link is the *child* of ``base_link`` (ROS-Industrial's ``base_link-base`` fixed
+    joint), so welding ``base`` to the world puts that weld the other way round on the
+    path from the world to the arm. The bodies form a tree, so the path is unique.
+    """
+    neighbours = {}
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        parent, child = int(joint.parent_body().index()), int(joint.child_body().index())
+        neighbours.setdefault(parent, []).append((joint, child, True))
+        neighbours.setdefault(child, []).append((joint, parent, False))
+    start = int((from_body or plant.world_body()).index())
+    goal = int(body.index())
+    reached = {start: None}  # body -> (previous body, joint, forward)
+    frontier = [start]
+    while frontier and goal not in reached:
+        following = []
+        for b in frontier:
+            for joint, other, forward in neighbours.get(b, ()):
+                if other not in reached:
+                    reached[other] = (b, joint, forward)
+                    following.append(other)
+        frontier = following
+    if goal not in reached:
+        return None
+    path, b = [], goal
+    while reached[b] is not None:
+        b, joint, forward = reached[b][0], reached[b][1], reached[b][2]
+        path.append((joint, forward))
+    return path[::-1]
+
+
 def serial_chain(plant, tool_frame, from_body=None):
-    """The joints from the world (or from ``from_body``, an ancestor) to ``tool_frame`` as
-    numpy data, or None when not serial.
+    """The joints from the world (or from ``from_body``) to ``tool_frame`` as numpy data,
+    or None when a joint on the way is neither revolute, prismatic nor fixed.
 
     Each element is ``(kind, R, p, axis, index)``: a fixed transform (R, p) followed
     by a revolute ("R") or prismatic ("P") motion about/along ``axis`` driven by
-    ``q[index]``; kind "F" is a fixed transform only.
+    ``q[index]``; kind "F" is a fixed transform only. Joints walked from child to parent
+    (:func:`joint_path`) enter inverted.
     """
-    parent_joint = {}
-    for index in plant.GetJointIndices():
-        joint = plant.get_joint(index)
-        parent_joint[int(joint.child_body().index())] = joint
-    world = int((from_body or plant.world_body()).index())
-    body = tool_frame.body()
-    joints = []
-    while int(body.index()) != world:
-        joint = parent_joint.get(int(body.index()))
-        if joint is None:
-            return None
-        joints.append(joint)
-        body = joint.parent_body()
+    path = joint_path(plant, tool_frame.body(), from_body)
+    if path is None:
+        return None
     chain = []
-    for joint in reversed(joints):
+    for joint, forward in path:
         X_PF = joint.frame_on_parent().GetFixedPoseInBodyFrame()
         X_CM = joint.frame_on_child().GetFixedPoseInBodyFrame()
         kind = joint.type_name()
         if kind == "weld":
             X = X_PF.multiply(joint.X_FM()).multiply(X_CM.inverse())
+            X = X if forward else X.inverse()
             chain.append(("F", X.rotation().matrix(), X.translation(), None, -1))
             continue
         if kind == "revolute":
@@ -50,17 +78,20 @@ def serial_chain(plant, tool_frame, from_body=None):
             axis, letter = joint.translation_axis(), "P"
         else:
             return None
+        # Child to parent: X_CP = X_CM · M(q)⁻¹ · X_FP, and M(q)⁻¹ is the motion about
+        # (along) the negated axis, in M's frame, whose axis components equal F's.
+        X_in, X_out = (X_PF, X_CM.inverse()) if forward else (X_CM, X_PF.inverse())
+        sign = 1.0 if forward else -1.0
         chain.append(
             (
                 letter,
-                X_PF.rotation().matrix(),
-                X_PF.translation(),
-                np.asarray(axis, float),
+                X_in.rotation().matrix(),
+                X_in.translation(),
+                sign * np.asarray(axis, float),
                 joint.position_start(),
             )
         )
-        X_MC = X_CM.inverse()
-        chain.append(("F", X_MC.rotation().matrix(), X_MC.translation(), None, -1))
+        chain.append(("F", X_out.rotation().matrix(), X_out.translation(), None, -1))
     X_BG = tool_frame.GetFixedPoseInBodyFrame()
     chain.append(("F", X_BG.rotation().matrix(), X_BG.translation(), None, -1))
     return _merge_fixed(chain)

@@ -14,10 +14,13 @@ from pydrake.multibody.parsing import Parser
 
 from drakerelax.errors import ModelError
 from drakerelax.limits import MAX_MAGNITUDE, MAX_MODEL_BYTES, one_line, quote
+from drakerelax.robot.model_files import expand_xacro, is_xacro, prepare
+from drakerelax.robot.packages import add_to_parser, package_map
 
 PACKAGE_NAME = "drakerelax"
-#: The model formats Drake's parser reads (URDF, SDFormat; .xml for either or MJCF).
-MODEL_SUFFIXES = (".urdf", ".sdf", ".xml")
+#: The model formats Drake's parser reads (URDF, SDFormat; .xml for either or MJCF), and
+#: xacro, expanded to URDF first (:mod:`drakerelax.robot.model_files`).
+MODEL_SUFFIXES = (".urdf", ".sdf", ".xml", ".xacro")
 #: URDF attributes and SDFormat elements that hold numbers: each must be finite and
 #: within MAX_MAGNITUDE before Drake sees the file (Drake asserts, or overflows, on
 #: ``xyz="1e308 -1e308 nan"``).
@@ -43,16 +46,17 @@ def models_dir():
     return Path(str(resources.files("drakerelax.models")))
 
 
-def resolve_model(model, relative_to=None):
+def resolve_model(model, relative_to=None, key="robot.model"):
     """Return a ``package://`` URL as it is, or an existing file path as an absolute path.
 
-    A relative path is taken relative to ``relative_to`` (the scenario file's folder).
+    A relative path is taken relative to ``relative_to`` (the scenario file's folder);
+    messages name ``key``.
     """
     model = str(model)
     shown = quote(model)
     if not model.lower().endswith(MODEL_SUFFIXES):
         raise ModelError(
-            f"robot.model: {shown}: not a model file (accepted: {', '.join(MODEL_SUFFIXES)})"
+            f"{key}: {shown}: not a model file (accepted: {', '.join(MODEL_SUFFIXES)})"
         )
     if model.startswith("package://"):
         return model
@@ -66,26 +70,28 @@ def resolve_model(model, relative_to=None):
             resolved = str(path.resolve())
     except (OSError, ValueError, RuntimeError) as error:  # too long, NUL byte, a loop
         reason = getattr(error, "strerror", None) or one_line(error, 80)
-        raise ModelError(f"robot.model: {shown}: cannot open: {reason}") from None
+        raise ModelError(f"{key}: {shown}: cannot open: {reason}") from None
     if not found:
-        raise ModelError(f"robot.model: file not found: {quote(str(path), 300)[1:-1]}")
+        raise ModelError(f"{key}: file not found: {quote(str(path), 300)[1:-1]}")
     if size > MAX_MODEL_BYTES:
         raise ModelError(
-            f"robot.model: {shown}: {size:,} bytes; model files are limited to "
-            f"{MAX_MODEL_BYTES:,} bytes"
+            f"{key}: {shown}: {size:,} bytes; model files are limited to {MAX_MODEL_BYTES:,} bytes"
         )
     return resolved
 
 
-def check_model_file(path):
-    """Raise ModelError unless the model file is well-formed XML whose numbers are finite
-    and bounded, with lower ≤ upper in every joint limit.
+def check_model_file(path, text=None):
+    """Raise ModelError unless the model file (or ``text``, its expansion) is well-formed
+    XML whose numbers are finite and bounded, with lower ≤ upper in every joint limit;
+    return its root element.
 
     The message names the file and the element, never the file's contents.
     """
     name = quote(Path(path).name)
     try:
-        root = ElementTree.parse(path).getroot()
+        root = (
+            ElementTree.fromstring(text) if text is not None else ElementTree.parse(path).getroot()
+        )
     except ElementTree.ParseError as error:
         line, column = error.position
         raise ModelError(
@@ -96,6 +102,7 @@ def check_model_file(path):
     for parent in root.iter():
         for element in list(parent):
             _check_element(element, parent, name)
+    return root
 
 
 def _check_element(element, parent, name):
@@ -134,7 +141,7 @@ def _numbers(text, where):
     return values
 
 
-def add_model(plant, model, prefix=""):
+def add_model(plant, model, prefix="", packages=None, xacro_args=None):
     """Parse ``model`` (a resolved path or ``package://`` URL) into ``plant``.
 
     Parameters
@@ -145,23 +152,37 @@ def add_model(plant, model, prefix=""):
         As returned by :func:`resolve_model`.
     prefix : str
         Scopes the model's names, so that several copies can share one plant.
+    packages : dict, optional
+        ``{package_name: folder}`` (absolute folders), looked up before
+        ``ROS_PACKAGE_PATH`` and the package.xml files above the model
+        (:func:`drakerelax.robot.packages.package_map`).
+    xacro_args : dict, optional
+        The ``<xacro:arg>`` values of a ``.xacro`` model.
 
     Returns
     -------
     list of ModelInstanceIndex
     """
     parser = Parser(plant, prefix) if prefix else Parser(plant)
-    parser.package_map().Add(PACKAGE_NAME, str(models_dir()))
+    path = None if model.startswith("package://") else model  # resolved once the map is
+    found = package_map(path, packages, (PACKAGE_NAME, models_dir()))
+    add_to_parser(parser, found)
     try:
+        if path is None:
+            path = parser.package_map().ResolveUrl(model)
+        text = expand_xacro(path, parser.package_map(), xacro_args) if is_xacro(path) else None
+        root = check_model_file(path, text)
+        prepared = prepare(path, root, parser.package_map(), expanded=text is not None)
+        if prepared is not None:
+            kind = "sdf" if root.tag == "sdf" else "urdf"
+            return parser.AddModelsFromString(prepared, kind)
         if model.startswith("package://"):
-            check_model_file(parser.package_map().ResolveUrl(model))
             return parser.AddModels(url=model)
-        check_model_file(model)
         return parser.AddModels(file_name=model)
     except ModelError:
         raise
     except (RuntimeError, ValueError) as error:  # Drake's parser: std::invalid_argument too
         first_line = str(error).strip().splitlines()[0] if str(error).strip() else ""
         raise ModelError(
-            f"robot.model: cannot load {quote(model)}: {one_line(first_line, 150)}"
+            f"robot.model: cannot load {quote(model, 300)}: {one_line(first_line, 300)}"
         ) from None

@@ -15,6 +15,7 @@ from drakerelax.robot.analytic_ik import OrthoParallelIK
 from drakerelax.robot.chain import chain_poses, chain_positions, position_steps, serial_chain
 from drakerelax.robot.obstacles import add_obstacles
 from drakerelax.robot.resources import add_model, resolve_model
+from drakerelax.robot.tool import add_tool
 
 #: Via-point IK solvers (``Robot.ik``, the scenario's ``robot.ik``).
 IK_SOLVERS = ("auto", "analytic", "drake")
@@ -43,6 +44,14 @@ class Robot:
     obstacles : sequence of Obstacle, optional
         Fixed obstacles of the workcell (:mod:`drakerelax.robot.obstacles`), registered
         on the world body for the clearance queries.
+    tool : Tool, optional
+        A tool frame (and tool model) welded to a frame of the robot
+        (:mod:`drakerelax.robot.tool`); ``tool_frame`` defaults to its name.
+    packages : dict, optional
+        ``{package_name: folder}`` for the model's ``package://`` URLs and ``$(find)``
+        (:mod:`drakerelax.robot.packages`).
+    xacro_args : dict, optional
+        The ``<xacro:arg>`` values of a ``.xacro`` model.
     """
 
     def __init__(
@@ -54,9 +63,16 @@ class Robot:
         X_WB=None,
         ik="auto",
         obstacles=(),
+        tool=None,
+        packages=None,
+        xacro_args=None,
     ):
         #: The model as loaded: a package:// URL or an absolute file path.
         self.model = resolve_model(model)
+        #: ``{package: folder}`` and the xacro arguments the model is loaded with.
+        self.packages, self.xacro_args = dict(packages or {}), dict(xacro_args or {})
+        #: The scenario's tool (a Tool), or None.
+        self.tool = tool
         #: Name of the frame welded to the world, and its pose there.
         self.base_frame_name = base_frame
         self.X_WB = X_WB if X_WB is not None else RigidTransform()
@@ -64,10 +80,10 @@ class Robot:
         # geometry is registered and signed-distance queries work.
         builder = RobotDiagramBuilder(time_step=0.0)
         self.plant = builder.plant()
-        self._instances = add_model(self.plant, self.model)
-        base = self._frame("robot.base_frame", base_frame)
-        self.plant.WeldFrames(self.plant.world_frame(), base, self.X_WB)
-        self.tool_frame = self._frame("robot.tool_frame", tool_frame)
+        self._instances = self.add_to(self.plant)
+        if tool_frame is None and tool is None:
+            raise ModelError("robot.tool_frame: missing (or give robot.tool)")
+        self.tool_frame = self._frame("robot.tool_frame", tool_frame or tool.name)
         #: The scenario's obstacles (the model's own world-welded geometry comes too).
         self.obstacles = tuple(obstacles)
         add_obstacles(self.plant, self.obstacles)
@@ -77,6 +93,9 @@ class Robot:
         self.diagram_context = self.diagram.CreateDefaultContext()
         #: The plant's context inside :attr:`diagram_context`.
         self.context = self.plant.GetMyMutableContextFromRoot(self.diagram_context)
+        #: Names of the collision geometries that are meshes: Drake's signed distances
+        #: (the final clearance check) treat each as its convex hull.
+        self.collision_meshes = _collision_meshes(self.plant, self.scene_graph)
 
         self.num_positions = self.plant.num_positions()
         if self.num_positions == 0:
@@ -134,28 +153,36 @@ class Robot:
                 self._analytic_cache = (None, str(error))
         return self._analytic_cache
 
+    @property
+    def ik_solver(self):
+        """The solver the via-points take: "analytic" (the closed form) or "drake"."""
+        return "analytic" if self.ik != "drake" and self.analytic_ik is not None else "drake"
+
     # -- construction helpers -------------------------------------------------------
+    def add_to(self, plant, prefix=""):
+        """Parse this robot's model (and tool model) into ``plant``, weld its base frame
+        to the world at :attr:`X_WB` and add the tool frame, as this robot's own plant
+        has them; return the model instances. ``prefix`` scopes the names (the report's
+        ghost copy)."""
+        instances = add_model(plant, self.model, prefix, self.packages, self.xacro_args)
+        base = _find_frame(plant, instances, "robot.base_frame", self.base_frame_name)
+        plant.WeldFrames(plant.world_frame(), base, self.X_WB)
+        if self.tool is not None:
+            parent = _find_frame(plant, instances, "robot.tool.parent", self.tool.parent)
+            added = []
+            if self.tool.model is not None:
+                scope = f"{prefix}::tool" if prefix else "tool"
+                added = add_model(plant, self.tool.model, scope, self.packages)
+            add_tool(plant, self.tool, parent, added)
+            instances = list(instances) + list(added)
+        return instances
+
     def _frame(self, key, name):
-        for instance in self._instances:
-            if self.plant.HasFrameNamed(name, instance):
-                return self.plant.GetFrameByName(name, instance)
-        if self.plant.HasFrameNamed(name):
-            return self.plant.GetFrameByName(name)
-        raise ModelError(
-            f"{key}: unknown frame '{name}'; the model has: {', '.join(self.frame_names())}"
-        )
+        return _find_frame(self.plant, self._instances, key, name)
 
     def frame_names(self):
         """Names of all frames of the model (without Drake's internal ``__model__`` frames)."""
-        from pydrake.multibody.tree import FrameIndex
-
-        names = []
-        for i in range(self.plant.num_frames()):
-            frame = self.plant.get_frame(FrameIndex(i))
-            if frame.model_instance() in self._instances and not frame.name().startswith("_"):
-                if frame.name() not in names:
-                    names.append(frame.name())
-        return names
+        return _frame_names(self.plant, self._instances)
 
     def _position_names(self):
         names = [""] * self.num_positions
@@ -232,3 +259,40 @@ class Robot:
         return bool(
             np.all(q >= self.position_lower - tol) and np.all(q <= self.position_upper + tol)
         )
+
+
+def _find_frame(plant, instances, key, name):
+    """The frame ``name`` of one of ``instances`` (else of the plant); ModelError naming
+    ``key`` and the frames there are."""
+    for instance in instances:
+        if plant.HasFrameNamed(name, instance):
+            return plant.GetFrameByName(name, instance)
+    if plant.HasFrameNamed(name):
+        return plant.GetFrameByName(name)
+    raise ModelError(
+        f"{key}: unknown frame '{name}'; the model has: {', '.join(_frame_names(plant, instances))}"
+    )
+
+
+def _frame_names(plant, instances):
+    from pydrake.multibody.tree import FrameIndex
+
+    names = []
+    for i in range(plant.num_frames()):
+        frame = plant.get_frame(FrameIndex(i))
+        if frame.model_instance() in instances and not frame.name().startswith("_"):
+            if frame.name() not in names:
+                names.append(frame.name())
+    return names
+
+
+def _collision_meshes(plant, scene_graph):
+    """``body: geometry`` of each mesh among the robot's collision geometry."""
+    from pydrake.geometry import Convex, Mesh, Role
+
+    inspector = scene_graph.model_inspector()
+    return [
+        f"{plant.GetBodyFromFrameId(inspector.GetFrameId(g)).name()}: {inspector.GetName(g)}"
+        for g in inspector.GetAllGeometryIds(Role.kProximity)
+        if isinstance(inspector.GetShape(g), (Mesh, Convex))
+    ]

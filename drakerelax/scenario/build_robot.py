@@ -3,15 +3,17 @@ of its workcell and the clearance to keep from them; and the base region of a pl
 search."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from drakerelax._validate import vector3
 from drakerelax.errors import DrakeRelaxError, ModelError, ScenarioError
-from drakerelax.limits import MIN_JOINT_LIMIT, one_line
+from drakerelax.limits import MIN_JOINT_LIMIT, one_line, quote
 from drakerelax.robot import Robot, resolve_model
 from drakerelax.robot.obstacles import check_names, obstacle
+from drakerelax.robot.tool import Tool
 from drakerelax.scenario.build_volumes import one_of
 from drakerelax.scenario.schema import ClearanceSpec
 
@@ -20,8 +22,8 @@ def build_robot(spec, base_dir):
     r = spec.robot
     if not r.model:
         raise ScenarioError("robot.model: missing (a file path or package:// URL)")
-    if not r.tool_frame:
-        raise ScenarioError("robot.tool_frame: missing")
+    if not r.tool_frame and r.tool is None:
+        raise ScenarioError("robot.tool_frame: missing (a frame of the model, or give robot.tool)")
     X_WB = RigidTransform(
         RollPitchYaw(np.radians(_vec3(r.base_rpy_deg, "robot.base_rpy_deg"))),
         _vec3(r.base_position, "robot.base_position"),
@@ -30,11 +32,14 @@ def build_robot(spec, base_dir):
         try:
             robot = Robot(
                 resolve_model(r.model, base_dir),
-                r.tool_frame,
+                r.tool_frame or None,
                 r.base_frame,
                 X_WB=X_WB,
                 ik=r.ik,
                 obstacles=build_obstacles(spec),
+                tool=build_tool(r.tool, base_dir),
+                packages=build_packages(r.packages, base_dir),
+                xacro_args=r.xacro_args,
             )
         except RuntimeError as error:  # Drake's own checks, past the parser
             first = str(error).strip().splitlines()[0] if str(error).strip() else "failed"
@@ -55,6 +60,36 @@ def build_robot(spec, base_dir):
     if q_seed is not None and not robot.within_position_limits(q_seed):
         raise ScenarioError("robot.q_seed: outside the joint position limits")
     return robot, q_seed
+
+
+def build_tool(spec, base_dir):
+    """``robot.tool`` as a :class:`~drakerelax.robot.tool.Tool`, or None."""
+    if spec is None:
+        return None
+    if not spec.parent:
+        raise ScenarioError("robot.tool.parent: missing (the robot frame the tool is welded to)")
+    if not spec.name:
+        raise ScenarioError("robot.tool.name: must not be empty")
+    X_PT = RigidTransform(
+        RollPitchYaw(np.radians(_vec3(spec.rpy_deg, "robot.tool.rpy_deg"))),
+        _vec3(spec.xyz, "robot.tool.xyz"),
+    )
+    model = resolve_model(spec.model, base_dir, "robot.tool.model") if spec.model else None
+    return Tool(spec.parent, X_PT, spec.name, model)
+
+
+def build_packages(packages, base_dir):
+    """``robot.packages`` with each folder made absolute (relative to the scenario's)."""
+    out = {}
+    for name, folder in packages.items():
+        if not name or "/" in name:
+            raise ScenarioError(f"robot.packages: {quote(name)} is not a package name")
+        path = Path(folder).expanduser()
+        path = path if path.is_absolute() else Path(base_dir) / path
+        if not path.is_dir():
+            raise ScenarioError(f"robot.packages.{name}: not a folder: {path}")
+        out[name] = str(path.resolve())
+    return out
 
 
 def build_obstacles(spec):

@@ -28,12 +28,28 @@ class BaseRegionSpec:
 
 
 @dataclass
+class ToolSpec:
+    """``robot.tool``: a tool frame (and tool model) welded to a frame of the robot
+    (:mod:`drakerelax.robot.tool`). Its +z is the approach axis."""
+
+    parent: str = ""  #: the robot's frame it is welded to (e.g. tool0, flange)
+    xyz: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  #: m, in parent
+    rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  #: URDF fixed x, y, z
+    name: str = "tcp"  #: the tool frame's name (robot.tool_frame's default)
+    model: Optional[str] = None  #: a tool model (URDF/SDF/xacro), welded at parent
+
+
+@dataclass
 class RobotSpec:
     """The robot and its IK branch."""
 
-    model: str = ""  #: file path (relative to the YAML) or package:// URL
+    model: str = ""  #: file path (relative to the YAML) or package:// URL; .urdf .sdf .xacro
+    xacro_args: dict[str, str] = field(default_factory=dict)  #: a .xacro's <xacro:arg> values
+    #: {package: folder (relative to the YAML)}, before ROS_PACKAGE_PATH and package.xml
+    packages: dict[str, str] = field(default_factory=dict)
     base_frame: str = "base_link"  #: welded to the world
-    tool_frame: str = ""  #: G; +z is the approach axis
+    tool_frame: str = ""  #: G; +z is the approach axis (default: tool.name)
+    tool: Optional[ToolSpec] = None  #: a tool frame (and model) welded to the robot
     q_seed: list[float] = field(default_factory=list)  #: IK warm start of via-point 0
     ik: str = "auto"  #: via-point IK: auto (closed form when the arm qualifies), analytic, drake
     acceleration_limits: Optional[list[float]] = None  #: rad/s², when the model has none

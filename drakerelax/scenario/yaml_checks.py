@@ -63,6 +63,8 @@ def _type_name(tp):
     origin = typing.get_origin(tp)
     if origin is list:
         return f"a list of {_type_name(typing.get_args(tp)[0])}s"
+    if origin is dict:
+        return "a mapping"
     if dataclasses.is_dataclass(tp):
         return "a mapping"
     return {float: "number", int: "integer", str: "string", bool: "boolean"}.get(tp, str(tp))
@@ -116,6 +118,21 @@ class _Reader:
             return self.read(inner, node, where)
         if dataclasses.is_dataclass(tp):
             return self._mapping(tp, node, where)
+        if origin is dict:  # {name: value}: any string keys (robot.packages, xacro_args)
+            if not isinstance(node, yaml.MappingNode):
+                raise ScenarioError(f"{where}: expected a mapping, got {_shown(node)}")
+            _, item = typing.get_args(tp)
+            out = {}
+            for key, value in self._pairs(node, where).items():
+                if (
+                    item is str
+                    and isinstance(value, yaml.ScalarNode)
+                    and value.tag in (_TAG + t for t in ("str", "int", "float", "bool"))
+                ):
+                    out[key] = value.value  # the text as written: xacro reads text
+                else:
+                    out[key] = self.read(item, value, _join(where, key))
+            return out
         if origin is list:
             if not isinstance(node, yaml.SequenceNode):
                 raise ScenarioError(f"{where}: expected {_type_name(tp)}, got {_shown(node)}")
