@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 import yaml
-from small_case import small_carm_yaml
+from small_case import small_carm_yaml, strict_ur5e_yaml
 from test_approach import with_home
 
 import drakerelax as dr
@@ -113,6 +113,30 @@ def saved(tmp_path_factory):
     return folder, result, with_program, scenario
 
 
+@pytest.fixture(scope="module")
+def saved_ur(tmp_path_factory, ur5e):
+    """A UR5e path (four fixed poses) saved twice: the motion alone, and the program."""
+    folder = tmp_path_factory.mktemp("export_ur")
+    text = strict_ur5e_yaml(ur5e, 4, 2.0).replace(
+        "acceleration_limits:", "home: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0], acceleration_limits:"
+    )
+    scenario = dr.scenario_from_yaml(text)
+    result = dr.optimize(scenario, iterations=1)
+    result.save(folder / "motion")
+    robot = scenario.robot
+    program = dr.robot_program(
+        result.trajectory,
+        scenario.home,
+        robot.velocity_limits,
+        robot.acceleration_limits,
+        robot.jerk_limits,
+        scenario.sample_rate_hz,
+    )
+    with_program = result.with_program(program)
+    with_program.save(folder / "program")
+    return folder, result, with_program, scenario
+
+
 def load_ros2(path):
     text = path.read_text()
     return yaml.safe_load(text)  # what ros2 topic pub uses to read the message
@@ -182,8 +206,8 @@ def parse_urscript(text):
 
 
 @pytest.mark.parametrize("which", ["motion", "program"])
-def test_urscript_streams_the_csv_at_500_hz(saved, which):
-    folder = saved[0]
+def test_urscript_streams_the_csv_at_500_hz(saved_ur, which):
+    folder = saved_ur[0]
     path = export(folder / which, "urscript")
     text = path.read_text()
     first, q, steps, dt = parse_urscript(text)
@@ -199,8 +223,8 @@ def test_urscript_streams_the_csv_at_500_hz(saved, which):
     assert text.rstrip().endswith("drakerelax_program()")
 
 
-def test_urscript_at_the_cb3_rate(saved, tmp_path):
-    folder = saved[0]
+def test_urscript_at_the_cb3_rate(saved_ur, tmp_path):
+    folder = saved_ur[0]
     path = export(folder / "motion", "urscript", rate_hz=125, out=tmp_path)
     assert path == tmp_path / "program.script"
     first, q, _, dt = parse_urscript(path.read_text())
@@ -209,15 +233,27 @@ def test_urscript_at_the_cb3_rate(saved, tmp_path):
     np.testing.assert_array_equal(q, rows[2::2])
 
 
-def test_result_export_is_save_then_export(saved, tmp_path):
-    folder, _, with_program, _ = saved
-    for fmt in ["ros2", "urscript"]:
-        path = with_program.export(tmp_path / f"p.{fmt}", fmt)
-        assert path.read_text() == export(folder / "program", fmt).read_text()
+@pytest.mark.parametrize("fmt", ["ros2", "urscript"])
+def test_result_export_is_save_then_export(saved, saved_ur, tmp_path, fmt):
+    folder, _, with_program, _ = saved_ur if fmt == "urscript" else saved
+    path = with_program.export(tmp_path / f"p.{fmt}", fmt)
+    assert path.read_text() == export(folder / "program", fmt).read_text()
 
 
-def test_cli_export(saved, tmp_path):
+def test_urscript_refuses_a_robot_that_is_not_a_ur(saved, tmp_path):
+    """The C-arm robot (KUKA-type joints joint_a1 ... joint_a6) gets no UR program; the
+    ROS 2 export takes it."""
     folder = saved[0]
+    with pytest.raises(dr.DrakeRelaxError) as caught:
+        export(folder / "motion", "urscript", out=tmp_path)
+    message = str(caught.value)
+    assert "\n" not in message and "not a UR arm" in message and "'joint_a1'" in message
+    assert "shoulder_pan_joint" in message and not (tmp_path / "program.script").exists()
+    assert export(folder / "motion", "ros2", out=tmp_path).is_file()
+
+
+def test_cli_export(saved, saved_ur, tmp_path):
+    folder = saved_ur[0]
     out = tmp_path / "prog.script"
 
     def run(*args):
@@ -231,10 +267,13 @@ def test_cli_export(saved, tmp_path):
     completed = run(folder / "program", "--format", "urscript", "--out", out)
     assert completed.returncode == 0, completed.stderr
     assert out.is_file() and "urscript program written to" in completed.stdout
+    refused = run(saved[0] / "motion", "--format", "urscript", "--out", tmp_path / "no.script")
+    assert refused.returncode == 2 and len(refused.stderr.strip().splitlines()) == 1
+    assert "not a UR arm" in refused.stderr and not (tmp_path / "no.script").exists()
     missing = run(tmp_path / "nothing", "--format", "ros2")
     assert missing.returncode == 2 and len(missing.stderr.strip().splitlines()) == 1
     assert "trajectory.csv: not found" in missing.stderr
-    bad_rate = run(folder / "motion", "--format", "ros2", "--rate", "0")
+    bad_rate = run(saved[0] / "motion", "--format", "ros2", "--rate", "0")
     assert bad_rate.returncode == 2 and "--rate" in bad_rate.stderr
 
 

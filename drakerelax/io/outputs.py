@@ -48,6 +48,9 @@ def summary(result):
     if result.clearance is not None:
         out.update(result.clearance.as_dict())
         out["initial_clearance"] = result.initial_clearance.as_dict()
+    robot = getattr(result.scenario, "robot", None)
+    if robot is not None:
+        out["ik"] = robot.ik_solver  # the via-points' IK: "analytic" (closed form) or "drake"
     if result.notes:
         out["notes"] = list(result.notes)
     if result.motion_law_history:

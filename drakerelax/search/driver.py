@@ -9,6 +9,7 @@ computed once on the final and the initial path.
 
 import dataclasses
 import functools
+import logging
 import time
 from typing import NamedTuple
 
@@ -43,6 +44,7 @@ METHODS = {
     "global": Method(global_search, GlobalSettings, "global_search", True),
 }
 DEFAULT_METHOD = "minimax"
+_log = logging.getLogger("drakerelax")
 
 
 def method_settings(method, optimizer, overrides):
@@ -176,11 +178,46 @@ def optimize(
             callback(record(run))
 
     run = Run(initial, deadline, initial.feasibility.ok, on_iteration)
+    for note in start_notes(scenario, evaluator, initial):
+        _log.warning("drakerelax: %s", note)  # on stderr before the search, unless handled
+        run.notes.append(note)
     if law_interrupted:
         run.stopped_by = StopReason.INTERRUPTED
     else:
         run.execute(function, evaluator, config)
     return record(run, envelopes=True)
+
+
+def start_notes(scenario, evaluator, initial):
+    """What a user should know before the search: the IK path when ``auto`` did not take
+    the closed form for a 6-joint arm, an infeasible nominal path with its worst
+    violation, and collision meshes that the final check sees as convex hulls."""
+    robot, notes = scenario.robot, []
+    if robot.ik == "auto" and robot.num_positions == 6 and robot.ik_solver == "drake":
+        reason = robot.analytic_ik_reason
+        notes.append(f"ik: Drake's InverseKinematics, not the closed form: {reason}")
+    violations = initial.feasibility.violations
+    if violations:
+        worst = max(violations, key=_excess)
+        notes.append(
+            f"the nominal path is infeasible ({len(violations)} violation"
+            f"{'s' if len(violations) > 1 else ''}); the worst: {worst}"
+        )
+    if evaluator.clearance is not None and robot.collision_meshes:
+        count = len(robot.collision_meshes)
+        notes.append(
+            f"clearance: {count} collision mesh{'es' if count > 1 else ''} "
+            f"({', '.join(robot.collision_meshes[:3])}{', ...' if count > 3 else ''}) are "
+            "checked as their convex hulls, as Drake's signed distances see them"
+        )
+    return notes
+
+
+def _excess(violation):
+    """How far a violation is beyond its bound, relative to it."""
+    if violation.kind == "collision":
+        return (violation.limit - violation.value) / max(abs(violation.limit), 1e-3)
+    return abs(violation.value) / max(abs(violation.limit), 1e-12) - 1.0
 
 
 def _envelope(robot, trajectory):

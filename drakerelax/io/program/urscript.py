@@ -4,13 +4,15 @@ with ``movej`` and then streams the trajectory with ``servoj`` at the controller
 URScript takes joint angles in rad in the order base, shoulder, elbow, wrist 1, wrist 2,
 wrist 3. The exporter writes the scenario's joints in the scenario's order, so that
 order must be the UR's (it is for the bundled ``ur5e.urdf``: shoulder_pan, shoulder_lift,
-elbow, wrist_1, wrist_2, wrist_3); the program says so in a comment. ``servoj`` is
+elbow, wrist_1, wrist_2, wrist_3); another robot (six joints named otherwise, or not
+six) is refused with a one-line error saying which joint is not a UR's. ``servoj`` is
 called once per control period ``1 / rate`` (e-Series: 500 Hz, the default; CB3: 125 Hz)
 with t equal to that period, so each call blocks for one period and the robot follows
 the samples in real time; ``lookahead_time`` and ``gain`` are URScript's defaults.
 """
 
 import math
+import re
 
 #: File name ``drakerelax export`` writes into OUT_DIR by default.
 DEFAULT_NAME = "program.script"
@@ -24,6 +26,27 @@ LOOKAHEAD_TIME = 0.1  #: s, servoj's default
 GAIN = 300  #: servoj's default
 
 _NAME = "drakerelax_program"
+#: A UR arm's joints, base to wrist 3, as Universal Robots' descriptions name them (with
+#: any prefix, and ``_joint`` or not).
+UR_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
+
+
+def check_ur_arm(joint_names):
+    """Raise ValueError (one line, why) unless the joints are a UR arm's, in its order."""
+    names = list(joint_names)
+    if len(names) != 6:
+        raise ValueError(
+            f"urscript: a UR arm has 6 joints, the trajectory has {len(names)} "
+            f"({', '.join(names[:8])}{', ...' if len(names) > 8 else ''}); "
+            "export --format ros2 takes any robot"
+        )
+    for name, expected in zip(names, UR_JOINTS):
+        if not re.search(rf"(^|[^A-Za-z0-9]){expected}(_joint)?$", name):
+            raise ValueError(
+                f"urscript: not a UR arm: joint '{name}' where a UR has {expected}_joint "
+                f"(its joints, base to wrist 3: {', '.join(UR_JOINTS)}); the trajectory's: "
+                f"{', '.join(names)}; export --format ros2 takes any robot"
+            )
 
 
 def _pose(values):
@@ -32,9 +55,7 @@ def _pose(values):
 
 def render(program):
     """The URScript program of a :class:`~drakerelax.io.program.saved.SampledProgram`."""
-    nq = len(program.joint_names)
-    if nq != 6:
-        raise ValueError(f"urscript: a UR arm has 6 joints, the trajectory has {nq}")
+    check_ur_arm(program.joint_names)
     dt = 1.0 / program.rate_hz
     lines = [
         f"# URScript from drakerelax: {program.scenario}, {len(program.t)} configurations "
