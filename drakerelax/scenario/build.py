@@ -7,8 +7,8 @@ import logging
 import warnings
 from pathlib import Path
 
-from drakerelax.costs import COSTS
 from drakerelax.errors import DrakeRelaxError, ScenarioError
+from drakerelax.evaluation.costs import COSTS
 from drakerelax.limits import one_line, quote
 from drakerelax.robot import PACKAGE_NAME, models_dir
 from drakerelax.scenario.build_law import build_motion_law, check_samples
@@ -138,7 +138,7 @@ class Scenario:
         volumes : list of ViaVolume
         motion_law : MotionLaw
         cost : str or callable
-            A name from :data:`~drakerelax.costs.COSTS`, or ``cost(samples) -> float``.
+            A name from :data:`~drakerelax.evaluation.costs.COSTS`, or ``cost(samples) -> float``.
         optimizer : OptimizerSpec, optional
         home : array-like, shape (nq,), optional
             Rest configuration of approach and retract moves.

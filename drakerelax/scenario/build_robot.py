@@ -8,8 +8,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from drakerelax._validate import vector3
-from drakerelax.errors import DrakeRelaxError, ModelError, ScenarioError
+from drakerelax.errors import DrakeRelaxError, ModelError, ScenarioError, vector3
 from drakerelax.limits import MIN_JOINT_LIMIT, one_line, quote
 from drakerelax.robot import Robot, resolve_model
 from drakerelax.robot.obstacles import check_names, obstacle
