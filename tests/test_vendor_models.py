@@ -1,0 +1,297 @@
+"""Robot descriptions as vendors publish them (issue 21): a ROS-Industrial-style package
+written by tests/vendor_package.py into a temporary folder -- xacro with $(find) and a
+prefix argument, package.xml, binary and ASCII STL collision meshes, DAE and STL visual
+meshes, base -> base_link weld, tool0, no acceleration limits -- and the tool given in
+the scenario. Poses are re-derived with a Drake plant built here from the bundled
+carm_robot (the same kinematics), not with the code under test."""
+
+import json
+import logging
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from vendor_package import (
+    RESOURCES,
+    XRAY_SOURCE_RPY_DEG,
+    XRAY_SOURCE_XYZ,
+    ascii_stl_vertices,
+    binary_stl_vertices,
+    obj_vertices,
+    sweep_scenario,
+    write_package,
+)
+
+import drakerelax as dr
+from drakerelax.limits import one_line
+from drakerelax.robot import Robot
+from drakerelax.robot.mesh_cache import CACHE_ENV
+
+CARM = "package://drakerelax/robots/carm_robot.urdf"
+
+
+@pytest.fixture(autouse=True)
+def cache(tmp_path, monkeypatch):
+    folder = tmp_path / "cache"
+    monkeypatch.setenv(CACHE_ENV, str(folder))
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    return folder
+
+
+@pytest.fixture
+def package(tmp_path):
+    return write_package(tmp_path / "ws")
+
+
+def carm_plant():
+    """The bundled C-arm robot, parsed here by Drake alone: the reference kinematics."""
+    from drakerelax.robot import models_dir
+
+    plant = MultibodyPlant(0.0)
+    parser = Parser(plant)
+    parser.package_map().Add("drakerelax", str(models_dir()))
+    parser.AddModels(url=CARM)
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link"))
+    plant.Finalize()
+    return plant
+
+
+def reference_poses(Q, frame="xray_source"):
+    plant = carm_plant()
+    context = plant.CreateDefaultContext()
+    out = []
+    for q in Q:
+        plant.SetPositions(context, q)
+        out.append(plant.GetFrameByName(frame).CalcPoseInWorld(context))
+    return out
+
+
+def vendor_robot(package, **options):
+    xacro, resources = package
+    tool = dr.robot.tool.Tool(
+        "tool0",
+        RigidTransform(
+            RollPitchYaw(np.radians(XRAY_SOURCE_RPY_DEG)), np.array(XRAY_SOURCE_XYZ, float)
+        ),
+        "xray",
+    )
+    options.setdefault("packages", {RESOURCES: str(resources)})
+    return Robot(str(xacro), None, "base", tool=tool, **options)
+
+
+def test_xacro_package_and_tool_give_the_reference_kinematics(package):
+    # robot.packages names kuka_resources only: kuka_kr210_support ($(find) and the
+    # package:// meshes) is found by the package.xml above the model.
+    robot = vendor_robot(package)
+    assert len(robot.collision_meshes) == 7
+    assert robot.joint_names == [f"joint_a{k}" for k in range(1, 7)]
+    assert np.all(np.isinf(robot.acceleration_limits))  # the vendor file has none
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(robot.position_lower, robot.position_upper, (20, 6))
+    R, p = robot.tool_poses(Q)
+    for k, X in enumerate(reference_poses(Q)):
+        np.testing.assert_allclose(p[k], X.translation(), atol=1e-12)
+        np.testing.assert_allclose(R[k], X.rotation().matrix(), atol=1e-12)
+        np.testing.assert_allclose(robot.tool_pose(Q[k]).translation(), X.translation(), atol=1e-12)
+    np.testing.assert_allclose(robot.tool_positions(Q), p, atol=1e-12)
+
+
+def test_base_welded_the_other_way_takes_the_closed_form(package):
+    robot = vendor_robot(package)
+    assert robot.analytic_ik_reason is None and robot.ik_solver == "analytic"
+    robot.ik = "analytic"  # no longer refused
+    q = np.array([0.3, -0.2, 0.4, 0.5, 0.6, -0.7])
+    X = reference_poses([q])[0]
+    solutions = robot.analytic_ik.solve_all(X)
+    found = [s for s in solutions if np.all(np.isfinite(s))]
+    assert found
+    for s in found:  # every branch reaches the pose, by the reference plant's FK
+        Y = reference_poses([s])[0]
+        np.testing.assert_allclose(Y.translation(), X.translation(), atol=1e-9)
+        np.testing.assert_allclose(Y.rotation().matrix(), X.rotation().matrix(), atol=1e-9)
+    assert min(np.max(np.abs(s - q)) for s in found) < 1e-9
+
+
+def test_prefix_argument_and_ros_package_path(package, monkeypatch):
+    xacro, resources = package
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(resources.parent))
+    robot = Robot(str(xacro), "left_tool0", "left_base", xacro_args={"prefix": "left_"})
+    assert robot.joint_names == [f"left_joint_a{k}" for k in range(1, 7)]
+    q = np.array([0.1, 0.2, -0.3, 0.4, -0.5, 0.6])
+    X = reference_poses([q], "flange")[0]  # carm's flange is tool0's pose
+    np.testing.assert_allclose(robot.tool_pose(q).GetAsMatrix4(), X.GetAsMatrix4(), atol=1e-12)
+
+
+def test_an_unknown_package_is_named_whole(package):
+    xacro, _ = package
+    with pytest.raises(dr.DrakeRelaxError) as caught:
+        Robot(str(xacro), "tool0", "base")
+    message = str(caught.value)
+    assert "\n" not in message and f"unknown package '{RESOURCES}'" in message
+    assert f"robot.packages: {{{RESOURCES}: FOLDER}}" in message
+
+
+def test_collision_stl_converted_once_by_content(package, cache):
+    xacro, _ = package
+    vendor_robot(package)
+    converted = sorted((cache / "meshes").glob("*.obj"))
+    # 7 collision STLs and 3 visual STLs of 7 distinct boxes: one OBJ per distinct content
+    support = xacro.parent.parent
+    stls = sorted(support.glob("meshes/kr210l150/*/*.stl"))
+    contents = {p.read_bytes() for p in stls}
+    assert len(converted) == len(contents)
+    stamps = {p: p.stat().st_mtime_ns for p in converted}
+    vendor_robot(package)  # the second load converts nothing
+    assert {p: p.stat().st_mtime_ns for p in converted} == stamps
+    # Each OBJ has the vertices of its STL, read here with numpy alone.
+    collision = support / "meshes" / "kr210l150" / "collision"
+    for k, name in enumerate(["base_link", "link_1"]):
+        stl = collision / f"{name}.stl"
+        vertices = (ascii_stl_vertices if k % 2 == 0 else binary_stl_vertices)(stl)
+        import hashlib
+
+        digest = hashlib.sha256(stl.read_bytes()).hexdigest()[:32]
+        (obj,) = (cache / "meshes").glob(f"{digest}-*.obj")
+        expected = np.unique(np.round(vertices, 6), axis=0)
+        got = np.unique(np.round(obj_vertices(obj), 6), axis=0)
+        np.testing.assert_allclose(got, expected, atol=1e-6)
+
+
+def test_dae_collision_mesh_honours_its_units(tmp_path):
+    """A COLLADA collision mesh in millimetres (Z up): the OBJ is in metres."""
+    import trimesh
+    from vendor_package import write_dae_z_up
+
+    box = trimesh.creation.box((100.0, 200.0, 300.0))  # mm
+    dae = tmp_path / "box.dae"
+    write_dae_z_up(box, dae)
+    dae.write_text(dae.read_text().replace("<asset>", '<asset><unit meter="0.001"/>', 1))
+    urdf = tmp_path / "one.urdf"
+    urdf.write_text(
+        """<robot name="one"><link name="base_link"/><link name="arm">
+        <collision><geometry><mesh filename="box.dae"/></geometry></collision></link>
+        <joint name="j" type="revolute"><parent link="base_link"/><child link="arm"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+        </robot>"""
+    )
+    robot = Robot(str(urdf), "arm")
+    assert robot.collision_meshes == ["arm: one::Mesh"] or len(robot.collision_meshes) == 1
+    (obj,) = (tmp_path / "cache" / "meshes").glob("*.obj")
+    extent = np.ptp(obj_vertices(obj), axis=0)
+    np.testing.assert_allclose(extent, [0.1, 0.2, 0.3], atol=1e-9)
+
+
+def test_scenario_tool_ik_summary_and_start_notes(package, tmp_path, caplog):
+    xacro, resources = package
+    text = sweep_scenario(xacro, resources, duration=6.0)  # the paper's 6 s: infeasible
+    scenario = dr.scenario_from_yaml(text, base_dir=tmp_path)
+    assert scenario.robot.tool_frame.name() == "xray"  # robot.tool_frame defaults to it
+    with caplog.at_level(logging.WARNING, logger="drakerelax"):
+        result = dr.optimize(scenario, "minimax", max_evaluations=60)
+    infeasible = [n for n in result.notes if n.startswith("the nominal path is infeasible")]
+    assert len(infeasible) == 1 and "of joint_a4" in infeasible[0]
+    assert any("nominal path is infeasible" in r.getMessage() for r in caplog.records)
+    # The worst violation named is the worst of the nominal path's, by its own samples.
+    initial = result.initial_feasibility.violations
+    worst = max(initial, key=lambda v: abs(v.value) / abs(v.limit))
+    assert str(worst) in infeasible[0]
+    result.save(tmp_path / "out")
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["ik"] == "analytic"
+    # Every via-point's pose, by the reference plant's FK of the saved q, is its volume's.
+    via = json.loads((tmp_path / "out" / "via_points.json").read_text())
+    for v, volume in zip(via, scenario.volumes):
+        X = reference_poses([v["q"]])[0]
+        assert volume.contains(X)
+
+
+def test_auto_says_why_it_left_the_closed_form(tmp_path):
+    text = """
+name: ur
+robot: {model: package://drakerelax/robots/ur5e.urdf, base_frame: base, tool_frame: tool0,
+        q_seed: [0.2, -1.3, 1.5, -1.8, -1.5, 0.1]}
+path:
+  - pose_ball: {position: [0.4, 0.2, 0.3], rpy_deg: [180, 0, 0], radius: 0.01}
+  - pose_ball: {position: [0.4, -0.1, 0.3], rpy_deg: [180, 0, 0], radius: 0.01}
+motion_law: {minimum_jerk: {duration: 3.0}}
+"""
+    scenario = dr.scenario_from_yaml(text, base_dir=tmp_path)
+    assert scenario.robot.ik_solver == "drake"
+    result = dr.optimize(scenario, "minimax", max_evaluations=20)
+    (note,) = [n for n in result.notes if n.startswith("ik:")]
+    assert "offset wrist" in note  # the UR's wrist, not the base weld
+    result.save(tmp_path / "out")
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["ik"] == "drake" and note in summary["notes"]
+
+
+def test_tool_model_is_welded_with_its_geometry(package, tmp_path):
+    tool = tmp_path / "gripper.urdf"
+    tool.write_text(
+        """<robot name="gripper"><link name="mount">
+        <visual><origin xyz="0 0 0.05"/><geometry><box size="0.1 0.1 0.1"/></geometry></visual>
+        <collision><origin xyz="0 0 0.05"/><geometry><box size="0.1 0.1 0.1"/></geometry>
+        </collision></link></robot>"""
+    )
+    xacro, resources = package
+    text = sweep_scenario(xacro, resources).replace(
+        "name: xray}", f"name: tcp_z, model: {tool.name}}}"
+    )
+    robot = dr.scenario_from_yaml(text, base_dir=tmp_path).robot
+    plant = robot.plant
+    mount = plant.GetBodyByName("mount")
+    q = np.array([0.2, 0.1, -0.2, 0.3, 0.4, 0.5])
+    plant.SetPositions(robot.context, q)
+    X_W_tool0 = reference_poses([q], "flange")[0]
+    np.testing.assert_allclose(
+        mount.EvalPoseInWorld(robot.context).GetAsMatrix4(), X_W_tool0.GetAsMatrix4(), atol=1e-12
+    )
+    inspector = robot.scene_graph.model_inspector()
+    assert inspector.GetGeometries(plant.GetBodyFrameIdOrThrow(mount.index()))
+
+
+def test_kuka_tool_convention_turned_by_rpy(package, tmp_path):
+    """KUKA's $TOOL approaches along +x: rpy_deg [0, 90, 0] puts the tool's +z there."""
+    xacro, resources = package
+    text = sweep_scenario(xacro, resources).replace(
+        f"xyz: {XRAY_SOURCE_XYZ}, rpy_deg: {XRAY_SOURCE_RPY_DEG}",
+        "xyz: [0.1, 0, 0.2], rpy_deg: [0, 90, 0]",
+    )
+    robot = dr.scenario_from_yaml(text, base_dir=tmp_path).robot
+    q = np.array([0.2, 0.1, -0.2, 0.3, 0.4, 0.5])
+    X_W0 = reference_poses([q], "flange")[0]
+    X = robot.tool_pose(q)
+    np.testing.assert_allclose(X.rotation().col(2), X_W0.rotation().col(0), atol=1e-12)
+    np.testing.assert_allclose(X.translation(), X_W0 @ np.array([0.1, 0, 0.2]), atol=1e-12)
+
+
+def test_report_draws_the_vendor_meshes(package, tmp_path, caplog):
+    """Visual DAE meshes go to Meshcat as they are, STL ones as their OBJ: Drake's
+    Meshcat warns of no mesh it cannot draw."""
+    from drakerelax.report import scene_html
+
+    xacro, resources = package
+    scenario = dr.scenario_from_yaml(sweep_scenario(xacro, resources), base_dir=tmp_path)
+    result = dr.optimize(scenario, "minimax", max_evaluations=1)
+    with caplog.at_level(logging.WARNING):
+        html = scene_html(result, scenario)
+    assert len(html) > 10_000
+    assert not [r for r in caplog.records if "will not be visualized" in r.getMessage()]
+
+
+def test_cut_messages_keep_names_and_paths():
+    path = "/very/long/workspace/" + "x" * 60 + "/src/kuka_kr210_support/urdf/kr210l150.xacro"
+    url = "package://kuka_kr210_support/meshes/kr210l150/visual/base_link.dae"
+    message = (
+        f"robot.model: cannot load '{path}': error: URI '{url}' could not be resolved "
+        + "because " * 30
+        + "the end"
+    )
+    cut = one_line(message, 300)
+    assert len(cut) <= 300 and cut.startswith("robot.model:")
+    assert f"'{path}'" in cut and f"'{url}'" in cut and cut.endswith("the end")
+    tiny = one_line(message, 60)
+    assert len(tiny) <= 60 and tiny.startswith("robot.model:")
+    assert len(one_line("x" * 1000, 100)) == 100
