@@ -211,7 +211,7 @@ def test_model_must_be_urdf_sdf_or_xml_and_its_contents_are_never_printed(tmp_pa
     secret.write_text("top secret contents\n")
     message = rejected(
         SMALL.replace("package://drakerelax/robots/carm_robot.urdf", str(secret)),
-        r"not a model file \(accepted: \.urdf, \.sdf, \.xml\)",
+        r"not a model file \(accepted: \.urdf, \.sdf, \.xml, \.xacro\)",
         tmp_path,
     )
     assert "top secret" not in message
