@@ -230,7 +230,6 @@ def test_matches_drake_ik_on_the_case_a_chain(case_a):
 @pytest.mark.parametrize(
     "model, tool, replacements, why",
     [
-        (UR5E, "tool0", None, r"axes 4, 5, 6 do not intersect \(offset wrist\)"),
         (CARM, "link_3", None, "3 revolute joints"),
         (
             CARM,
@@ -259,16 +258,24 @@ def test_outside_the_class(tmp_path, model, tool, replacements, why):
         robot.ik = "analytic"
 
 
-def test_ur5e_uses_drake_and_refuses_analytic(ur5e):
-    with pytest.raises(dr.ModelError, match=r"robot.ik: .*offset wrist") as error:
-        dr.Robot(UR5E, "tool0", ik="analytic")
-    assert "\n" not in str(error.value)
-    assert ur5e.ik == "auto" and ur5e.analytic_ik is None
+def test_neither_closed_form_says_both_reasons(tmp_path):
+    robot = variant(tmp_path, [('<origin xyz="0.215 0 0"', '<origin xyz="0.215 0.01 0"')])
+    why = robot.analytic_ik_reason
+    assert "axes 4, 5, 6 do not intersect" in why and "not a UR-type" in why
+
+
+def test_ur5e_takes_the_offset_wrist_closed_form(ur5e):
+    """The UR5e (offset wrist) is solved in closed form; ``ik: drake`` still takes Drake."""
+    assert ur5e.ik_solver == "analytic" and ur5e.analytic_ik_reason is None
     q = np.array([0.3, -1.2, 1.4, -1.8, -1.5, 0.2])
     X = ur5e.tool_pose(q)
     volume = dr.FixedPose(X.translation(), _rpy_deg(X))
-    q_ik = dr.solve_via_point(ur5e, volume, [], q + 0.05, 0)  # Drake, by "auto"
-    assert pose_error(ur5e.tool_pose(q_ik), X) < 1e-5
+    q_ik = dr.solve_via_point(ur5e, volume, [], q + 0.05, 0)  # the closed form, by "auto"
+    np.testing.assert_allclose(q_ik, q, atol=1e-9)
+    drake = dr.Robot(UR5E, "tool0", ik="drake")
+    assert drake.ik_solver == "drake"
+    q_drake = dr.solve_via_point(drake, volume, [], q + 0.05, 0)
+    assert pose_error(drake.tool_pose(q_drake), X) < 1e-5
 
 
 SCENARIO = """
@@ -294,7 +301,7 @@ motion_law: {{minimum_jerk: {{duration: 2.0}}}}
             ", ik: x",
             r"robot.ik: unknown solver 'x' \(known: auto, analytic, drake\)",
         ),
-        (UR5E, "tool0", ", ik: analytic", r"robot.ik: analytic IK: .*offset wrist"),
+        (UR5E, "tool0", ", ik: analytic", "analytic"),
     ],
 )
 def test_scenario_key(tmp_path, model, tool, ik, expected):

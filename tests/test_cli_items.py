@@ -94,10 +94,9 @@ def test_case_a_without_q_seed_finds_the_files_branch():
 
 
 def test_drake_multi_start_without_a_closed_form():
-    robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0")
-    assert robot.analytic_ik is None
+    robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0", ik="drake")
     text = strict_ur5e_yaml(robot, 4, 3.0)
-    text = re.sub(r"\n        q_seed: \[[^\]]*\],", "", text)
+    text = re.sub(r"\n        q_seed: \[[^\]]*\],", "\n        ik: drake,", text)
     assert "q_seed" not in text
     scenario = dr.scenario_from_yaml(text)
     assert scenario.seed_choice.label.startswith("multi-start")

@@ -169,6 +169,25 @@ class OrthoParallelIK:
             )
         return cls(robot, joints, tol)
 
+    @classmethod
+    def closed_form(cls, robot, tol=GEOMETRY_TOL):
+        """The closed form of ``robot``: ortho-parallel with a spherical wrist (this
+        class), else UR-type with an offset wrist (:class:`~drakerelax.robot.ur_ik.
+        OffsetWristIK`); ModelError naming why neither applies."""
+        try:
+            return cls.from_robot(robot, tol)
+        except ModelError as error:
+            if "ortho-parallel arm" not in str(error):
+                raise  # not six revolute joints in series: no closed form of either kind
+            ortho = str(error)
+        from drakerelax.robot.ur_ik import OffsetWristIK
+
+        try:
+            return OffsetWristIK.from_robot(robot, _chain_joints(robot))
+        except ModelError as error:
+            why = str(error).removeprefix("analytic IK: ")
+            raise ModelError(f"{ortho}; {why}") from None
+
     # -- solving ----------------------------------------------------------------------
     def solve_all_batch(self, R, p, q_hint=None):
         """All eight branches for N tool poses ``R`` (N, 3, 3) = R_WG and ``p`` (N, 3) = p_WG.

@@ -148,7 +148,7 @@ class Robot:
     def _analytic(self):
         if not hasattr(self, "_analytic_cache"):
             try:
-                self._analytic_cache = (OrthoParallelIK.from_robot(self), None)
+                self._analytic_cache = (OrthoParallelIK.closed_form(self), None)
             except ModelError as error:
                 self._analytic_cache = (None, str(error))
         return self._analytic_cache
