@@ -207,24 +207,71 @@ def test_scenario_tool_ik_summary_and_start_notes(package, tmp_path, caplog):
         assert volume.contains(X)
 
 
+def _two_balls(robot, q):
+    """Two pose balls at the tool poses of q and of q moved a little (reachable)."""
+    lines = []
+    for dq in (0.0, 0.05):
+        X = robot.tool_pose(np.asarray(q) + dq)
+        rpy = np.degrees(RollPitchYaw(X.rotation()).vector())
+        lines.append(
+            f"  - pose_ball: {{position: {X.translation().tolist()}, rpy_deg: {rpy.tolist()},"
+            " radius: 0.01}"
+        )
+    return "\n".join(lines)
+
+
 def test_auto_says_why_it_left_the_closed_form(tmp_path):
-    text = """
-name: ur
-robot: {model: package://drakerelax/robots/ur5e.urdf, base_frame: base, tool_frame: tool0,
-        q_seed: [0.2, -1.3, 1.5, -1.8, -1.5, 0.1]}
+    """A 6-joint arm outside both closed forms (the C-arm robot with axis 6 moved 1 cm off
+    the wrist centre): Drake IK, and the reason in notes, summary.json and on stderr."""
+    from drakerelax.robot import models_dir
+
+    text = (models_dir() / "robots" / "carm_robot.urdf").read_text()
+    model = tmp_path / "offset.urdf"
+    model.write_text(text.replace('<origin xyz="0.215 0 0"', '<origin xyz="0.215 0.01 0"'))
+    q = [0.131, -0.309, 0.247, -1.129, 0.145, 0.95]
+    robot = Robot(str(model), "xray_source")
+    scenario = dr.scenario_from_yaml(
+        f"""
+name: offset
+robot: {{model: {model}, tool_frame: xray_source, q_seed: {q}}}
 path:
-  - pose_ball: {position: [0.4, 0.2, 0.3], rpy_deg: [180, 0, 0], radius: 0.01}
-  - pose_ball: {position: [0.4, -0.1, 0.3], rpy_deg: [180, 0, 0], radius: 0.01}
-motion_law: {minimum_jerk: {duration: 3.0}}
-"""
-    scenario = dr.scenario_from_yaml(text, base_dir=tmp_path)
+{_two_balls(robot, q)}
+motion_law: {{minimum_jerk: {{duration: 3.0}}}}
+""",
+        base_dir=tmp_path,
+    )
     assert scenario.robot.ik_solver == "drake"
     result = dr.optimize(scenario, "minimax", max_evaluations=20)
     (note,) = [n for n in result.notes if n.startswith("ik:")]
-    assert "offset wrist" in note  # the UR's wrist, not the base weld
+    assert "axes 4, 5, 6 do not intersect" in note and "not a UR-type" in note
     result.save(tmp_path / "out")
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["ik"] == "drake" and note in summary["notes"]
+
+
+def test_ur5e_on_its_base_frame_takes_the_closed_form(tmp_path, ur5e):
+    q = [0.2, -1.3, 1.5, -1.8, -1.5, 0.1]
+    scenario = dr.scenario_from_yaml(
+        f"""
+name: ur
+robot: {{model: package://drakerelax/robots/ur5e.urdf, base_frame: base, tool_frame: tool0,
+        q_seed: {q}}}
+path:
+{_two_balls(ur5e, q)}
+motion_law: {{minimum_jerk: {{duration: 3.0}}}}
+""",
+        base_dir=tmp_path,
+    )
+    result = dr.optimize(scenario, "minimax", max_evaluations=20)
+    assert not [n for n in result.notes if n.startswith("ik:")]
+    result.save(tmp_path / "out")
+    assert json.loads((tmp_path / "out" / "summary.json").read_text())["ik"] == "analytic"
+    # base is base_link turned by 180° about z (the UR convention), so with base on the
+    # world, base_link is turned by 180°: the via-points by the base_link-welded
+    # fixture's FK, turned so, are inside their volumes.
+    turn = RigidTransform(RollPitchYaw(0, 0, np.pi), [0, 0, 0])
+    for v, volume in zip(result.via_points, scenario.volumes):
+        assert volume.contains(turn @ ur5e.tool_pose(v.q))
 
 
 def test_tool_model_is_welded_with_its_geometry(package, tmp_path):
