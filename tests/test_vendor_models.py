@@ -342,3 +342,40 @@ def test_cut_messages_keep_names_and_paths():
     tiny = one_line(message, 60)
     assert len(tiny) <= 60 and tiny.startswith("robot.model:")
     assert len(one_line("x" * 1000, 100)) == 100
+
+
+@pytest.mark.parametrize(
+    "filename, expected",
+    [
+        (
+            "package://nowhere_support/meshes/visual/link_1.dae",
+            "unknown package 'nowhere_support' in package://nowhere_support/meshes/visual/link_1.dae",
+        ),
+        ("meshes/missing.stl", "file not found: "),
+    ],
+)
+def test_a_mesh_that_cannot_be_found_is_named_whole(tmp_path, filename, expected):
+    urdf = tmp_path / "one.urdf"
+    urdf.write_text(
+        f"""<robot name="one"><link name="base_link"/><link name="arm">
+        <visual name="shell"><geometry><mesh filename="{filename}"/></geometry></visual>
+        </link><joint name="j" type="revolute"><parent link="base_link"/><child link="arm"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+        </robot>"""
+    )
+    with pytest.raises(dr.DrakeRelaxError) as caught:
+        Robot(str(urdf), "arm")
+    message = str(caught.value)
+    assert "\n" not in message and expected in message and "visual 'shell'" in message
+    assert filename.split("/")[-1] in message
+
+
+def test_a_xacro_error_is_one_line(package, tmp_path):
+    broken = tmp_path / "broken.xacro"
+    broken.write_text(
+        '<robot name="b" xmlns:xacro="http://wiki.ros.org/xacro"><link name="$(arg nope)"/></robot>'
+    )
+    with pytest.raises(dr.DrakeRelaxError) as caught:
+        Robot(str(broken), "x")
+    message = str(caught.value)
+    assert "\n" not in message and "broken.xacro: xacro:" in message and "nope" in message
