@@ -4,7 +4,8 @@ program per robot, re-targeted, NLopt SLSQP; SNOPT only when it fails), in one r
 
 Targets: the case-A C-arm arc (21 cones, nominal and perturbed parameters, warm-started
 from the chained nominal solution, as the evaluator does), and a UR5e weld seam of 12
-pose balls (notebooks/02_custom_robot.ipynb), which is outside the closed form's class.
+pose balls (notebooks/02_custom_robot.ipynb), where the closed form is the offset-wrist
+one (robot/ur_ik.py).
 
 Run from the checkout: ``.venv/bin/python benchmarks/bench_ik.py``
 """
@@ -49,8 +50,8 @@ def cases(robot, volumes, q_seed, per_volume, seed):
     return out
 
 
-def ur5e_seam(count=12):
-    robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0")
+def ur5e_seam(count=12, ik="auto"):
+    robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0", ik=ik)
     q_seed = np.array([0.0, -1.7, 1.9, -1.8, -1.57, 0.0])
     X = robot.tool_pose(q_seed)
     rpy_deg = np.degrees(RollPitchYaw(X.rotation()).vector())
@@ -80,17 +81,20 @@ def main():
         print(f"  {name:40s} {us:9.1f} µs   SNOPT / this {carm[list(carm)[1]] / us:6.1f}x")
 
     robot, volumes, q_seed = ur5e_seam()
+    drake, _, _ = ur5e_seam(ik="drake")
     ur_cases = cases(robot, volumes, q_seed, 10, 1)
     ur = {
         "Drake, SNOPT, program per solve": median_us(
-            lambda v, u, q, i: snopt_solve(robot, v, u, q, i), ur_cases, 3
+            lambda v, u, q, i: snopt_solve(drake, v, u, q, i), ur_cases, 3
         ),
         "Drake, NLopt, program per robot": median_us(
+            lambda v, u, q, i: dr.solve_via_point(drake, v, u, q, i), ur_cases, 3
+        ),
+        "closed form (OffsetWristIK.nearest)": median_us(
             lambda v, u, q, i: dr.solve_via_point(robot, v, u, q, i), ur_cases, 3
         ),
     }
-    print(f"UR5e weld seam (12 pose balls): {len(ur_cases)} solves per repeat; no closed form:")
-    print(f"  ({robot.analytic_ik_reason})")
+    print(f"UR5e weld seam (12 pose balls): {len(ur_cases)} solves per repeat")
     for name, us in ur.items():
         print(f"  {name:40s} {us:9.1f} µs   SNOPT / this {ur[list(ur)[0]] / us:6.1f}x")
 

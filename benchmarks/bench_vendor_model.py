@@ -21,8 +21,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
-import drakerelax as dr  # noqa: E402
 from vendor_package import sweep_scenario, write_package  # noqa: E402
+
+import drakerelax as dr  # noqa: E402
 
 
 def run(label, scenario, method="minimax"):
