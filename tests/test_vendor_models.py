@@ -379,3 +379,20 @@ def test_a_xacro_error_is_one_line(package, tmp_path):
         Robot(str(broken), "x")
     message = str(caught.value)
     assert "\n" not in message and "broken.xacro: xacro:" in message and "nope" in message
+
+
+def test_collision_meshes_are_said_to_be_convex_hulls(package, tmp_path):
+    """With a clearance check, the start notes say that Drake's signed distances see the
+    collision meshes as convex hulls (the search's sphere model of meshes is issue 21's
+    other part; the note is composed here on the robot's own mesh list)."""
+    from types import SimpleNamespace
+
+    from drakerelax.search.driver import start_notes
+
+    xacro, resources = package
+    scenario = dr.scenario_from_yaml(sweep_scenario(xacro, resources), base_dir=tmp_path)
+    initial = SimpleNamespace(feasibility=SimpleNamespace(violations=[]))
+    with_clearance = start_notes(scenario, SimpleNamespace(clearance=object()), initial)
+    (note,) = with_clearance
+    assert note.startswith("clearance: 7 collision meshes (base_link: ") and "convex hulls" in note
+    assert start_notes(scenario, SimpleNamespace(clearance=None), initial) == []
