@@ -1,8 +1,9 @@
 """The robot: a Drake ``RobotDiagram`` (plant + scene graph) with a welded base, a tool
 frame G and its limits.
 
-Drake parses the model (URDF or SDF, a file path or a ``package://`` URL into the bundled
-models) and owns the kinematics; :meth:`Robot.tool_poses` evaluates the same serial
+Drake parses the model (URDF, SDF or xacro; a file path or a ``package://`` URL;
+:mod:`drakerelax.robot.resources`) and owns the kinematics; a scenario's tool is welded
+on (:mod:`drakerelax.robot.tool`); :meth:`Robot.tool_poses` evaluates the same serial
 chain as batched numpy products (:mod:`drakerelax.robot.chain`).
 """
 
@@ -27,7 +28,7 @@ class Robot:
     Parameters
     ----------
     model : str or Path
-        URDF/SDF file path or ``package://drakerelax/robots/<name>.urdf``.
+        URDF/SDF/xacro file path or ``package://drakerelax/robots/<name>.urdf``.
     tool_frame : str
         Name of the tool frame G; its +z axis is the approach axis.
     base_frame : str
