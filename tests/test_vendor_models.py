@@ -396,3 +396,21 @@ def test_collision_meshes_are_said_to_be_convex_hulls(package, tmp_path):
     (note,) = with_clearance
     assert note.startswith("clearance: 7 collision meshes (base_link: ") and "convex hulls" in note
     assert start_notes(scenario, SimpleNamespace(clearance=None), initial) == []
+
+
+def test_the_json_schema_takes_the_vendor_scenario(package):
+    """The JSON Schema (drakerelax schema) accepts the new keys as the loader
+    does, and refuses a robot with neither tool_frame nor tool, as the loader does."""
+    import jsonschema
+
+    from drakerelax.scenario.json_schema import read_document, scenario_json_schema
+
+    schema = scenario_json_schema()  # tests/test_docs.py: the bundled file is this
+    xacro, resources = package
+    text = sweep_scenario(xacro, resources, extra="  xacro_args: {prefix: '', flag: true}")
+    document = read_document(text)
+    jsonschema.validate(document, schema)
+    del document["robot"]["tool"]
+    assert not jsonschema.Draft202012Validator(schema).is_valid(document)
+    with pytest.raises(dr.ScenarioError, match="robot.tool_frame: missing"):
+        dr.scenario_from_yaml(text.replace(text[text.index("  tool: {") :].split("\n")[0], ""))

@@ -12,7 +12,9 @@ from drakerelax.evaluation.costs import COSTS
 from drakerelax.limits import one_line, quote
 from drakerelax.robot import PACKAGE_NAME, models_dir
 from drakerelax.scenario.build_law import build_motion_law, check_samples
-from drakerelax.scenario.build_robot import (
+from drakerelax.scenario.build_robot import (  # noqa: F401 - the bounds, re-exported
+    MAX_PLACEMENT_SAMPLES,
+    PLACEMENT_OBJECTIVES,
     build_base_region,
     build_clearance,
     build_home,
@@ -22,10 +24,13 @@ from drakerelax.scenario.build_robot import (
 from drakerelax.scenario.build_volumes import build_volumes
 from drakerelax.scenario.schema import OptimizerSpec
 from drakerelax.scenario.settings import check_optimizer
-from drakerelax.scenario.sweep import check_sweep, sweep_variants
+from drakerelax.scenario.sweep import MAX_SWEEP_VALUES, check_sweep, sweep_variants
 from drakerelax.scenario.yaml_checks import load_spec, parse_spec
 
 __all__ = [
+    "MAX_PLACEMENT_SAMPLES",
+    "MAX_SWEEP_VALUES",
+    "PLACEMENT_OBJECTIVES",
     "Scenario",
     "build_motion_law",
     "build_robot",

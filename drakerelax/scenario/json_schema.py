@@ -154,6 +154,8 @@ class _Builder:
         out["additionalProperties"] = False
         if cls.__name__ in REQUIRED:
             out["required"] = list(REQUIRED[cls.__name__])
+        if cls is schema.RobotSpec:  # a tool frame of the model, or robot.tool's
+            out["anyOf"] = [{"required": ["tool_frame"]}, {"required": ["tool"]}]
         if cls in (schema.PathEntry, schema.MotionLawSpec, schema.ObstacleEntry):
             # Exactly one key set (not null): the loader's "set exactly one of ...".
             out["oneOf"] = [_one_key(f.name) for f in fields]

@@ -44,11 +44,16 @@ RULES = {
     "ScenarioSpec.sample_rate_hz": _POSITIVE,
     "RobotSpec.model": _NAME,
     "RobotSpec.base_frame": _NAME,
-    "RobotSpec.tool_frame": _NAME,
     "RobotSpec.acceleration_limits": {"items": {"minimum": 1e-6}},
     "RobotSpec.jerk_limits": {"items": {"minimum": 1e-6}},
     "RobotSpec.base_position": _VEC3,
     "RobotSpec.base_rpy_deg": _VEC3,
+    # xacro reads text; the loader takes a number or a boolean as it is written
+    "RobotSpec.xacro_args": {"additionalProperties": {"type": ["string", "number", "boolean"]}},
+    "ToolSpec.parent": _NAME,
+    "ToolSpec.name": _NAME,
+    "ToolSpec.xyz": _VEC3,
+    "ToolSpec.rpy_deg": _VEC3,
     "BaseRegionSpec.position_min": _VEC3,
     "BaseRegionSpec.position_max": _VEC3,
     "BaseRegionSpec.yaw_deg": {
@@ -129,7 +134,8 @@ for _settings in (schema.MinimaxSettings, schema.GlobalSettings):
 #: duration or tolerance), and the three sections every scenario needs.
 REQUIRED = {
     "ScenarioSpec": ("robot", "path", "motion_law"),
-    "RobotSpec": ("model", "tool_frame"),
+    "RobotSpec": ("model",),  # and tool_frame or tool: the loader says so
+    "ToolSpec": ("parent",),
     "BaseRegionSpec": ("position_min", "position_max"),
     "TruncatedConeSpec": ("apex", "nominal", "distance_tolerance", "angle_tolerance_deg"),
     "PoseBallSpec": ("position",),

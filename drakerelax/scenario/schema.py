@@ -45,8 +45,7 @@ class RobotSpec:
 
     model: str = ""  #: file path (relative to the YAML) or package:// URL; .urdf .sdf .xacro
     xacro_args: dict[str, str] = field(default_factory=dict)  #: a .xacro's <xacro:arg> values
-    #: {package: folder (relative to the YAML)}, before ROS_PACKAGE_PATH and package.xml
-    packages: dict[str, str] = field(default_factory=dict)
+    packages: dict[str, str] = field(default_factory=dict)  #: {name: folder}, for package://
     base_frame: str = "base_link"  #: welded to the world
     tool_frame: str = ""  #: G; +z is the approach axis (default: tool.name)
     tool: Optional[ToolSpec] = None  #: a tool frame (and model) welded to the robot
