@@ -25,6 +25,7 @@ determined, so φ follows the hint (the warm start) and q6 is solved exactly for
 """
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -42,20 +43,6 @@ def _cross(a, b):
     return np.array(
         [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
     )
-
-
-def _rot(axis, angle):
-    """Rotation matrix about the unit ``axis`` by ``angle`` (Rodrigues)."""
-    x, y, z = axis
-    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
-
-
-def _angle_between(axis, u, v):
-    """The rotation about ``axis`` taking u to v (their parts ⟂ axis)."""
-    u = u - np.dot(u, axis) * axis
-    v = v - np.dot(v, axis) * axis
-    return math.atan2(float(np.dot(axis, _cross(u, v))), float(np.dot(u, v)))
 
 
 def _cos_sin(a, b, c):
@@ -150,71 +137,87 @@ class OffsetWristIK:
             fail("axes 2 and 3 coincide")
 
     # -- solving ----------------------------------------------------------------------
-    def solve_all(self, X_WG, q_hint=None):
-        """All eight branches for the tool pose ``X_WG``: ndarray (8, 6) in plant order,
-        angles wrapped to (-π, π], NaN rows where unreachable. ``q_hint`` (plant order)
-        gives φ at a wrist singularity."""
-        w, o, s3, s4 = self.w, self.o, self.s3, self.s4
-        hint = np.zeros(6) if q_hint is None else np.asarray(q_hint, float)[self.index]
-        R = X_WG.rotation().matrix() @ self.R0.T  # the joints' rotation R1 ... R6
-        t = X_WG.translation() - R @ self.p0  # and translation: g g0⁻¹ = (R, t)
-        P = R @ self.P + t  # where axes 5-6 meet, in the target
-        out = np.full((8, 6), np.nan)
-        row = 0
-        a, b = float(np.dot(P - o[0], w[1])), float(np.dot(P - o[0], self._w12))
-        for q1 in _cos_sin(a, b, self._c1) or (math.nan, math.nan):
-            if math.isnan(q1):
-                row += 4
-                continue
-            R1 = _rot(w[0], q1)
-            M = R1.T @ R  # = Rot(w2, φ) Rot(w5, q5) Rot(w6, q6)
-            # q5: w2ᵀ M w6 = w2ᵀ Rot(w5, q5) w6, as Rot(w2)ᵀ w2 = w2 and Rot(w6) w6 = w6.
-            # ω2 lies in the plane ⟂ ω5, so (a5, b5) = (cos β, sin β) and ω2ᵀ M ω6 =
-            # cos(q5 - β); its sine is |ω2 × M ω6|: atan2 keeps q5 exact near q5 = β.
-            m6 = M @ w[5]
-            spread = math.atan2(float(np.linalg.norm(_cross(w[1], m6))), float(w[1] @ m6))
-            beta = math.atan2(self._b5, self._a5)
-            for q5 in (beta + spread, beta - spread):
-                R5 = _rot(w[4], q5)
-                v = R5 @ w[5]
-                if np.linalg.norm(_cross(v, w[1])) < WRIST_SINGULAR_TOL:
+    # Scalar float arithmetic on 3-tuples: one solve is a few hundred operations on
+    # 3-vectors, where numpy's per-call cost would dominate (8x slower, measured).
+    def _constants(self):
+        if not hasattr(self, "_t"):
+            t = lambda v: tuple(float(x) for x in v)  # noqa: E731
+            self._t = SimpleNamespace(
+                w=[t(x) for x in self.w],
+                o=[t(x) for x in self.o],
+                P=t(self.P),
+                W=t(self.W),
+                w12=t(self._w12),
+                u6=t(self._u6),
+                arm=t(self._arm),
+                gap=t(self._gap),
+                R0=t(self.R0.reshape(-1)),
+                p0=t(self.p0),
+                beta=math.atan2(self._b5, self._a5),
+            )
+        return self._t
+
+    def _branches(self, R_WG, p_WG, hint):
+        """The solutions (q1..q6 in this arm's joint order) for the pose (R_WG as 9 floats,
+        row-major; p_WG), up to eight, as tuples; ``hint`` gives φ at the singularity."""
+        k, s3, s4 = self._constants(), self.s3, self.s4
+        w, o = k.w, k.o
+        R = _matmul_t(R_WG, k.R0)  # the joints' rotation R1 ... R6 = R_WG R0ᵀ
+        t = _sub(p_WG, _matvec(R, k.p0))
+        P = _add(_matvec(R, k.P), t)
+        Po = _sub(P, o[0])
+        Rw6, Ru6 = _matvec(R, w[5]), _matvec(R, k.u6)
+        out = []
+        for q1 in _cos_sin(_dot(Po, w[1]), _dot(Po, k.w12), self._c1):
+            m6 = _turn(w[0], -q1, Rw6)  # M w6, with M = R1ᵀ R = Rot(w2, φ) R5 R6
+            mu = _turn(w[0], -q1, Ru6)
+            # ω2 lies in the plane ⟂ ω5, so ω2ᵀ M ω6 = cos(q5 - β), and its sine is
+            # |ω2 × M ω6|: atan2 keeps q5 exact near q5 = β.
+            spread = math.atan2(_norm(_cross3(w[1], m6)), _dot(w[1], m6))
+            for q5 in (k.beta + spread, k.beta - spread):
+                v = _turn(w[4], q5, w[5])
+                if _norm(_cross3(v, w[1])) < WRIST_SINGULAR_TOL:
                     phi = hint[1] + s3 * hint[2] + s4 * hint[3]
                 else:
-                    phi = _angle_between(w[1], v, M @ w[5])
-                N = (_rot(w[1], phi) @ R5).T @ M  # = Rot(w6, q6)
-                q6 = _angle_between(w[5], self._u6, N @ self._u6)
-                pairs = self._planar(self._wrist_point(R, t, R1, o[0], q6))
-                for q2, q3 in pairs:
-                    q4 = s4 * (phi - q2 - s3 * q3)
-                    out[row] = (q1, q2, q3, q4, q5, q6)
-                    row += 1
-                row += 2 - len(pairs)
+                    phi = _angle3(w[1], v, m6)
+                Nu = _turn(w[4], -q5, _turn(w[1], -phi, mu))  # R6 u6
+                q6 = _angle3(w[5], k.u6, Nu)
+                # W (on axes 4 and 5): E2 E3 W = E1⁻¹ (g g0⁻¹) E6⁻¹ W.
+                x = _add(o[5], _turn(w[5], -q6, _sub(k.W, o[5])))
+                x = _sub(_add(_matvec(R, x), t), o[0])
+                target = _add(o[0], _turn(w[0], -q1, x))
+                for q2, q3 in self._planar(target):
+                    out.append((q1, q2, q3, s4 * (phi - q2 - s3 * q3), q5, q6))
+        return out
+
+    def _planar(self, target):
+        """(q2, q3) pairs with Rot2(q2) Rot3(q3) W = target (about axes 2 and 3)."""
+        k = self._t
+        n, w3 = k.w[1], k.w[2]
+        reach = _sub(target, k.o[1])
+        reach = _sub(reach, _scale(n, _dot(reach, n)))
+        # |gap + Rot3(q3) arm|² = |reach|², in the plane ⟂ axis 2 (arm, gap: constants).
+        c = 0.5 * (_dot(reach, reach) - self._norms3)
+        pairs = []
+        for q3 in _cos_sin(self._a3, self._b3, c):
+            moved = _add(k.gap, _turn(w3, q3, k.arm))
+            pairs.append((_angle3(n, moved, reach), q3))
+        return pairs
+
+    def solve_all(self, X_WG, q_hint=None):
+        """All eight branches for the tool pose ``X_WG``: ndarray (8, 6) in plant order,
+        angles wrapped to (-π, π], NaN rows where unreachable (shoulder × wrist × elbow).
+        ``q_hint`` (plant order) gives φ at a wrist singularity."""
+        hint = [0.0] * 6 if q_hint is None else np.asarray(q_hint, float)[self.index].tolist()
+        R = tuple(X_WG.rotation().matrix().reshape(-1).tolist())
+        found = self._branches(R, tuple(X_WG.translation().tolist()), hint)
+        out = np.full((8, 6), np.nan)
+        if found:
+            out[: len(found)] = found
         out = np.pi - np.mod(np.pi - out, _TWO_PI)
         Q = np.full_like(out, np.nan)
         Q[:, self.index] = out
         return Q
-
-    def _wrist_point(self, R, t, R1, p1, q6):
-        """Where joints 2 and 3 alone must take W: E2 E3 W = E1⁻¹ (g g0⁻¹) E6⁻¹ E5⁻¹ W,
-        and E4 W = E5⁻¹ W = W (W is on axes 4 and 5)."""
-        w, o = self.w, self.o
-        x = o[5] + _rot(w[5], -q6) @ (self.W - o[5])
-        x = R @ x + t
-        return p1 + R1.T @ (x - p1)
-
-    def _planar(self, target):
-        """(q2, q3) pairs with Rot2(q2) Rot3(q3) W = target (about axes 2 and 3)."""
-        n, w3 = self.w[1], self.w[2]
-        reach = target - self.o[1]
-        reach = reach - np.dot(reach, n) * n
-        # |gap + Rot3(q3) arm|² = |reach|², in the plane ⟂ axis 2 (arm, gap: constants).
-        c = 0.5 * (float(np.dot(reach, reach)) - self._norms3)
-        a, b, arm, gap = self._a3, self._b3, self._arm, self._gap
-        pairs = []
-        for q3 in _cos_sin(a, b, c):
-            moved = gap + _rot(w3, q3) @ arm
-            pairs.append((_angle_between(n, moved, reach), q3))
-        return pairs
 
     def solve_all_batch(self, R, p, q_hint=None):
         """:meth:`solve_all` for N poses ``R`` (N, 3, 3), ``p`` (N, 3): shape (N, 8, 6)."""
@@ -236,22 +239,104 @@ class OffsetWristIK:
 
     def nearest(self, X_WG, q_warm):
         """The branch within the joint limits nearest ``q_warm`` (each joint shifted by
-        whole turns towards it; the smallest ``sum((weights * (q - q_warm))**2)``), or
-        None."""
+        whole turns towards it; the smallest ``sum((weights * (q - q_warm))**2)``), in
+        plant order, or None."""
         q_warm = np.asarray(q_warm, float)
-        ref = q_warm[self.index]
-        Q = self.solve_all(X_WG, q_warm)[:, self.index]
-        Q = Q[~np.isnan(Q).any(axis=1)]
-        if not len(Q):
+        ref = q_warm[self.index].tolist()
+        R = tuple(X_WG.rotation().matrix().reshape(-1).tolist())
+        found = self._branches(R, tuple(X_WG.translation().tolist()), ref)
+        lower, upper, weights = self._limits()
+        best, best_cost = None, math.inf
+        for q in found:
+            fitted = []
+            for j in range(6):
+                v = q[j]
+                turns = round((ref[j] - v) / _TWO_PI)
+                if turns:
+                    v += turns * _TWO_PI
+                if v > upper[j] + 1e-12:
+                    v -= _TWO_PI
+                elif v < lower[j] - 1e-12:
+                    v += _TWO_PI
+                if not lower[j] - 1e-12 <= v <= upper[j] + 1e-12:
+                    break
+                fitted.append(v)
+            else:
+                cost = sum(((fitted[j] - ref[j]) * weights[j]) ** 2 for j in range(6))
+                if cost < best_cost:
+                    best, best_cost = fitted, cost
+        if best is None:
             return None
-        Q = Q + np.round((ref - Q) / _TWO_PI) * _TWO_PI
-        Q = np.where(Q > self.upper + 1e-12, Q - _TWO_PI, Q)
-        Q = np.where(Q < self.lower - 1e-12, Q + _TWO_PI, Q)
-        inside = np.all((Q >= self.lower - 1e-12) & (Q <= self.upper + 1e-12), axis=1)
-        if not inside.any():
-            return None
-        Q = Q[inside]
-        best = Q[int(np.argmin((((Q - ref) * self.weights) ** 2).sum(axis=1)))]
         out = q_warm.copy()
         out[self.index] = np.clip(best, self.lower, self.upper)
         return out
+
+    def _limits(self):
+        if not hasattr(self, "_limit_lists"):
+            self._limit_lists = (
+                self.lower.tolist(),
+                self.upper.tolist(),
+                self.weights.tolist(),
+            )
+        return self._limit_lists
+
+
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _cross3(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+def _sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def _scale(a, s):
+    return (a[0] * s, a[1] * s, a[2] * s)
+
+
+def _norm(a):
+    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+
+def _matvec(M, v):
+    """M (9 floats, row-major) times v."""
+    return (
+        M[0] * v[0] + M[1] * v[1] + M[2] * v[2],
+        M[3] * v[0] + M[4] * v[1] + M[5] * v[2],
+        M[6] * v[0] + M[7] * v[1] + M[8] * v[2],
+    )
+
+
+def _matmul_t(A, B):
+    """A Bᵀ for 3x3 matrices as 9 floats, row-major."""
+    return tuple(
+        A[3 * i] * B[3 * j] + A[3 * i + 1] * B[3 * j + 1] + A[3 * i + 2] * B[3 * j + 2]
+        for i in range(3)
+        for j in range(3)
+    )
+
+
+def _turn(axis, angle, v):
+    """v rotated about the unit ``axis`` by ``angle`` (Rodrigues)."""
+    c, s = math.cos(angle), math.sin(angle)
+    k = _cross3(axis, v)
+    d = _dot(axis, v) * (1.0 - c)
+    return (
+        v[0] * c + k[0] * s + axis[0] * d,
+        v[1] * c + k[1] * s + axis[1] * d,
+        v[2] * c + k[2] * s + axis[2] * d,
+    )
+
+
+def _angle3(axis, u, v):
+    """The rotation about ``axis`` taking u to v (their parts ⟂ axis)."""
+    u = _sub(u, _scale(axis, _dot(u, axis)))
+    v = _sub(v, _scale(axis, _dot(v, axis)))
+    return math.atan2(_dot(axis, _cross3(u, v)), _dot(u, v))
