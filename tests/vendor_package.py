@@ -234,3 +234,16 @@ def ascii_stl_vertices(path):
 def obj_vertices(path):
     rows = [line.split()[1:4] for line in Path(path).read_text().splitlines() if line[:2] == "v "]
     return np.array(rows, float)
+
+
+def vendor_robot(package, **options):
+    """The package's robot on ``base``, with the X-ray source as its tool on tool0."""
+    from pydrake.math import RigidTransform, RollPitchYaw
+
+    from drakerelax.robot import Robot
+    from drakerelax.robot.tool import Tool
+
+    xacro, resources = package
+    X = RigidTransform(RollPitchYaw(np.radians(XRAY_SOURCE_RPY_DEG)), np.array(XRAY_SOURCE_XYZ))
+    options.setdefault("packages", {RESOURCES: str(resources)})
+    return Robot(str(xacro), None, "base", tool=Tool("tool0", X, "xray"), **options)
