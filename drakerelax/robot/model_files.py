@@ -8,6 +8,7 @@ A model that needs neither is left alone: Drake reads the file itself, as before
 
 import contextlib
 import io
+import logging
 import threading
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
@@ -40,7 +41,8 @@ def expand_xacro(path, packages, arguments=None):
         return packages.GetPath(name)
 
     mappings = {str(k): _argument_text(v) for k, v in (arguments or {}).items()}
-    with _XACRO_LOCK, _replaced(substitution_args, find), contextlib.redirect_stderr(io.StringIO()):
+    said = io.StringIO()  # xacro's warnings (deprecated syntax, ...): logged, not printed
+    with _XACRO_LOCK, _replaced(substitution_args, find), contextlib.redirect_stderr(said):
         try:
             document = xacro.process_file(str(path), mappings=mappings)
         except ModelError:
@@ -49,6 +51,8 @@ def expand_xacro(path, packages, arguments=None):
             raise ModelError(
                 f"robot.model: {Path(path).name}: xacro: {one_line(error, 300)}"
             ) from None
+    if said.getvalue().strip():
+        logging.getLogger("drakerelax").info("xacro %s: %s", path, one_line(said.getvalue()))
     return document.toxml()
 
 

@@ -43,7 +43,7 @@ def build_robot(spec, base_dir):
         except RuntimeError as error:  # Drake's own checks, past the parser
             first = str(error).strip().splitlines()[0] if str(error).strip() else "failed"
             raise ModelError(
-                f"robot.model: cannot build the robot: {one_line(first, 150)}"
+                f"robot.model: cannot build the robot: {one_line(first, 300)}"
             ) from None
         _check_model_limits(robot)
         if r.acceleration_limits is not None:
