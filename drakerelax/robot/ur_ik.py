@@ -138,7 +138,7 @@ class OffsetWristIK:
 
     # -- solving ----------------------------------------------------------------------
     # Scalar float arithmetic on 3-tuples: one solve is a few hundred operations on
-    # 3-vectors, where numpy's per-call cost would dominate (8x slower, measured).
+    # 3-vectors, where numpy's per-call cost dominated (4.6x slower, measured).
     def _constants(self):
         if not hasattr(self, "_t"):
             t = lambda v: tuple(float(x) for x in v)  # noqa: E731
