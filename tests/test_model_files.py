@@ -62,7 +62,7 @@ def test_a_mesh_outside_the_model_folder_is_refused(tmp_path, kind):
 
 
 def test_a_mesh_size_is_bounded_before_reading(tmp_path, monkeypatch):
-    import drakerelax.robot.model_files as model_files
+    import drakerelax.robot.confinement as model_files
 
     (tmp_path / "arm.obj").write_text(OBJ)
     monkeypatch.setattr(model_files, "MAX_MESH_BYTES", len(OBJ) - 1)
@@ -86,7 +86,7 @@ def test_package_urls_are_confined_to_their_package(url):
 
 
 def test_a_package_model_has_the_size_limit_too(monkeypatch):
-    import drakerelax.robot.model_files as model_files
+    import drakerelax.robot.confinement as model_files
 
     monkeypatch.setattr(model_files, "MAX_MODEL_BYTES", 1000)
     with pytest.raises(ModelError, match="ur5e.urdf.* more than the 1,000 allowed"):

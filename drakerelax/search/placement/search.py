@@ -7,7 +7,7 @@ import time
 import numpy as np
 
 from drakerelax.errors import ScenarioError
-from drakerelax.scenario.build import check_placement_seed
+from drakerelax.scenario.build_robot import check_placement_seed
 from drakerelax.search.placement.poses import (
     DURATION_STEP,
     Placement,
