@@ -72,7 +72,11 @@ def checked_size(path, limit, what):
 def check_references(root, model_path, package_map, package_root=None):
     """Raise ModelError unless every mesh the parsed model ``root`` (an ElementTree
     element) names is a bounded regular file inside its package or the model's folder
-    (or ``package_root``, the package the model itself was named through)."""
+    (or ``package_root``, the package the model itself was named through).
+
+    A mesh of an unknown package, or one that does not exist, is left to the model's
+    preparation (:func:`drakerelax.robot.model_files.prepare`), which names it whole with
+    the fix: there is nothing to read, so nothing to confine."""
     model_path = Path(model_path).resolve()
     name = quote(model_path.name)
     homes = [model_path.parent] + ([Path(package_root).resolve()] if package_root else [])
@@ -87,7 +91,10 @@ def check_references(root, model_path, package_map, package_root=None):
         if reference.startswith(_SCHEMES):
             if package_map is None:
                 raise ModelError(f"{what}: no package map to resolve it")
-            package_file(package_map, reference, what)
+            package, _, relative = reference.split("://", 1)[1].partition("/")
+            if package and package_map.Contains(package):
+                if (Path(package_map.GetPath(package)) / relative).exists():
+                    package_file(package_map, reference, what)
             continue
         if reference.startswith("file://"):
             reference = reference[len("file://") :]
@@ -99,4 +106,5 @@ def check_references(root, model_path, package_map, package_root=None):
                 f"{what}: lies outside the model's folder and its package (symbolic links "
                 "resolved); meshes are read only from there"
             )
-        checked_size(path, MAX_MESH_BYTES, what)
+        if path.exists():  # a missing file: the model's preparation names it whole
+            checked_size(path, MAX_MESH_BYTES, what)
