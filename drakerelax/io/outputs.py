@@ -49,6 +49,9 @@ def summary(result):
     if result.clearance is not None:
         out.update(result.clearance.as_dict())
         out["initial_clearance"] = result.initial_clearance.as_dict()
+    robot = getattr(result.scenario, "robot", None)
+    if robot is not None:
+        out["ik"] = robot.ik_solver  # the via-points' IK: "analytic" (closed form) or "drake"
     if result.notes:
         out["notes"] = list(result.notes)
     if result.restoration_history:
@@ -160,18 +163,26 @@ def parameters(result):
     }
 
 
+def result_files(result):
+    """The files of ``result`` (name → text): the three a reader reads, summary.json
+    sealed with the set id and the digests of the other two
+    (:func:`drakerelax.io.read_result.seal`), so a reader can tell a set from a mix of
+    two; and parameters.json, what a warm start continues from."""
+    from drakerelax.io.read_result import seal
+
+    texts = {"trajectory.csv": trajectory_csv(result), "via_points.json": via_points_json(result)}
+    return {
+        **texts,
+        "summary.json": strict_json(seal(summary(result), texts)),
+        # Written in the same set, outside the seal (the reader's files are the three).
+        "parameters.json": strict_json(parameters(result)),
+    }
+
+
 def save(result, out_dir):
     """Write summary.json, trajectory.csv, via_points.json and parameters.json into
     ``out_dir``, as one set: after any interruption the folder holds all the old files
     or all the new ones (:func:`drakerelax.io.files.write_set`)."""
     out_dir = Path(out_dir)
-    write_set(
-        out_dir,
-        {
-            "trajectory.csv": trajectory_csv(result),
-            "via_points.json": via_points_json(result),
-            "parameters.json": strict_json(parameters(result)),
-            "summary.json": strict_json(summary(result)),
-        },
-    )
+    write_set(out_dir, result_files(result))
     return out_dir

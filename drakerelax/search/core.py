@@ -56,18 +56,18 @@ def frees_clearance(candidate, than):
     return float(b.min()) < 0.0 and float(c.min()) > float(b.min()) + CLEARANCE_GAIN_M
 
 
+def relative_excess(violation):
+    """How far a violation is beyond its bound, relative to it (a collision: the
+    clearance missing, in fractions of the margin)."""
+    if violation.kind == "collision":
+        return (violation.limit - violation.value) / max(abs(violation.limit), 1e-3)
+    return abs(violation.value) / max(abs(violation.limit), 1e-12) - 1.0
+
+
 def violation_measure(evaluation):
-    """How far an evaluation is from feasible: the largest relative excess over its
-    violations (joint limits: beyond the bound in fractions of it; a collision: the
-    clearance missing, in fractions of the margin); 0 when it is feasible."""
-    worst = 0.0
-    for v in evaluation.feasibility.violations:
-        if v.kind == "collision":
-            excess = (v.limit - v.value) / max(abs(v.limit), 1e-9)
-        else:
-            excess = (abs(v.value) - abs(v.limit)) / max(abs(v.limit), 1e-9)
-        worst = max(worst, float(excess))
-    return worst
+    """How far an evaluation is from feasible: the largest :func:`relative_excess` over
+    its violations; 0 when it is feasible."""
+    return max([0.0] + [float(relative_excess(v)) for v in evaluation.feasibility.violations])
 
 
 #: ``time.perf_counter()`` value at which the run in progress stops (None: no budget).

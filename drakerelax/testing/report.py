@@ -9,6 +9,8 @@ from typing import Optional
 
 import numpy as np
 
+from drakerelax.check.clearance import TOL_M as CLEARANCE_TOL_M
+
 
 @dataclass
 class Finding:
@@ -16,7 +18,8 @@ class Finding:
 
     ``kind`` is ``position``, ``velocity``, ``acceleration`` (joint limits on the grid),
     ``via_point``, ``cost``, ``trajectory`` (the files disagree with each other),
-    ``file`` or ``collision``.
+    ``file``, ``collision`` or ``envelope`` (summary.json's shortest traversal
+    not found again by toppra on trajectory.csv).
     """
 
     kind: str
@@ -43,12 +46,22 @@ class ViaPointCheck:
 
 @dataclass
 class Clearance:
-    """The smallest signed distance robot–obstacle on the grid (from :func:`clearance_hook`)."""
+    """The signed distance on the grid of the pair nearest its own margin (robot–obstacle:
+    ``clearance.min_distance``; robot–robot: ``clearance.self_min_distance``), from
+    :func:`~drakerelax.testing.checks.clearance_hook`."""
 
     min_distance_m: float
     pair: str
     time_s: float
-    required_m: float
+    required_m: float  #: the margin of ``pair``
+    self_pair: bool = False  #: ``pair`` is the robot against itself
+
+    def __str__(self):
+        against = "the robot against itself" if self.self_pair else "an obstacle"
+        return (
+            f"{1e3 * self.min_distance_m:.2f} mm ({self.pair} at t = {self.time_s:.3f} s), "
+            f"margin {1e3 * self.required_m:.0f} mm ({against})"
+        )
 
 
 @dataclass
@@ -80,6 +93,8 @@ class CheckReport:
         Every problem (limits, via-points, cost, files, collisions).
     notes : list of str
         What was not checked and why.
+    verified : list of str
+        What was checked, one line each (printed by ``str(report)``).
     """
 
     scenario_name: str
@@ -100,6 +115,7 @@ class CheckReport:
     clearance: Optional[Clearance] = None
     findings: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    verified: list = field(default_factory=list)
 
     @property
     def ok(self):
@@ -111,7 +127,7 @@ class CheckReport:
             "ok" if self.ok else f"{len(self.findings)} problem(s)"
         )
         lines = [head] + [f"  {f}" for f in self.findings] + [f"  note: {n}" for n in self.notes]
-        return "\n".join(lines)
+        return "\n".join(lines + [f"  checked: {v}" for v in self.verified])
 
     def _fail(self, what, findings):
         if findings:
@@ -157,7 +173,8 @@ class CheckReport:
         self._fail("cost too high", findings)
 
     def assert_clearance(self, min_distance=None):
-        """The robot keeps ``min_distance`` (default: the scenario's) from every obstacle.
+        """The robot keeps ``min_distance`` (default: each pair's margin in the scenario)
+        from every obstacle, and from itself with ``self_collision``.
 
         Skips the test (``unittest.SkipTest``, which pytest reports as a skip) when the
         clearance was not checked, saying why.
@@ -167,7 +184,7 @@ class CheckReport:
             raise unittest.SkipTest(why)
         c = self.clearance
         required = c.required_m if min_distance is None else float(min_distance)
-        if c.min_distance_m < required:
+        if c.min_distance_m < required - CLEARANCE_TOL_M:
             self._fail(
                 "clearance too small",
                 [
