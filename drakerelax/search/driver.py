@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 from drakerelax.check.envelope import trajectory_envelope
 from drakerelax.check.limits import Feasibility
-from drakerelax.errors import DrakeRelaxError, StopReason
+from drakerelax.errors import DrakeRelaxError, IKError, StopReason
 from drakerelax.evaluation.evaluator import Evaluator
 from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
 from drakerelax.search.core import Run, one_blas_thread, relative_excess
@@ -24,7 +24,7 @@ from drakerelax.search.minimax import minimax
 from drakerelax.search.motion_law import law_search
 from drakerelax.search.results import Result, via_points_of
 from drakerelax.search.rubber_band import RubberBandSettings, rubber_band
-from drakerelax.search.warm_start import evaluate_start, start_law, start_point
+from drakerelax.search.warm_start import evaluate_start, projected, start_law, start_point
 
 
 class Method(NamedTuple):
@@ -179,8 +179,19 @@ def optimize(
         point = start_point(start)
         law_nodes = law_spec.nodes if law_spec is not None else 0
         law = start_law(point, law_nodes, scenario.motion_law.duration)
-        initial, how = evaluate_start(evaluator, point, law, candidates=True, deadline=deadline)
-        notes.append(f"warm start from {point.source} ({how}): cost {initial.cost:.6g} here")
+        try:
+            initial, how = evaluate_start(evaluator, point, law, candidates=True, deadline=deadline)
+            notes.append(f"warm start from {point.source} ({how}): cost {initial.cost:.6g} here")
+        except IKError as error:  # not from its own IK: from the nominal path's, else that
+            evaluator.motion_law = law or scenario.motion_law
+            nominal = evaluator.initial()
+            try:
+                initial = evaluator.evaluate(projected(point, evaluator.volumes), base=nominal)
+                how = "IK from the nominal path's"
+            except IKError:
+                evaluator.motion_law = scenario.motion_law
+                initial, how = evaluator.initial(), f"unreachable ({error}): the nominal path"
+            notes.append(f"warm start from {point.source}: {how}: cost {initial.cost:.6g}")
     initial_law = evaluator.motion_law  # an s_curve law is bound to the nominal path now
     law_history = None
     law_interrupted = False
