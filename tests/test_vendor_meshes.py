@@ -103,10 +103,10 @@ def test_report_draws_the_vendor_meshes(package, tmp_path, caplog):
     "filename, expected",
     [
         (
-            "package://nowhere_support/meshes/visual/link_1.dae",
-            "unknown package 'nowhere_support' in package://nowhere_support/meshes/visual/link_1.dae",
+            "package://nowhere_support/meshes/visual/" + "long_name_" * 12 + "link_1.dae",
+            "unknown package 'nowhere_support' (give robot.packages: {nowhere_support: FOLDER}",
         ),
-        ("meshes/missing.stl", "file not found: "),
+        ("meshes/missing.stl", "No such file or directory"),
     ],
 )
 def test_a_mesh_that_cannot_be_found_is_named_whole(tmp_path, filename, expected):
@@ -121,8 +121,8 @@ def test_a_mesh_that_cannot_be_found_is_named_whole(tmp_path, filename, expected
     with pytest.raises(dr.DrakeRelaxError) as caught:
         Robot(str(urdf), "arm")
     message = str(caught.value)
-    assert "\n" not in message and expected in message and "visual 'shell'" in message
-    assert filename.split("/")[-1] in message
+    assert "\n" not in message and expected in message
+    assert f"'{filename}'" in message  # the URL whole, however long
 
 
 def test_collision_meshes_are_said_to_be_convex_hulls(package, tmp_path):

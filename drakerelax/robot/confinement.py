@@ -39,7 +39,10 @@ def package_file(package_map, url, what="robot.model"):
             "('..', '.' and empty segments are not allowed)"
         )
     if not package_map.Contains(package):
-        raise ModelError(f"{what}: {quote(url)}: unknown package {quote(package)}")
+        raise ModelError(
+            f"{what}: {quote(url, 300)}: unknown package {quote(package)} (give "
+            f"robot.packages: {{{package}: FOLDER}}, or put it on ROS_PACKAGE_PATH)"
+        )
     root = Path(package_map.GetPath(package)).resolve()
     path = (root / relative).resolve()
     if not path.is_relative_to(root):
@@ -83,7 +86,7 @@ def check_references(root, model_path, package_map, package_root=None):
             reference = (element.text or "").strip()
         if not reference:
             continue
-        what = f"robot.model: {name}: <{tag}> {quote(reference, 80)}"
+        what = f"robot.model: {name}: <{tag}> {quote(reference, 300)}"  # the URL whole
         if reference.startswith(_SCHEMES):
             if package_map is None:
                 raise ModelError(f"{what}: no package map to resolve it")
