@@ -29,7 +29,10 @@ def test_the_uncorrupted_result_is_ok_everywhere(bases, tmp_path):
     outcomes = fuzz_results.run_case(scenario, tmp_path / "r", files["a"], False, "", scenario_file)
     assert outcomes["check"][0] == "passed", outcomes  # "passed": reported ok, as it should
     assert outcomes["plugin"][0] == "passed", outcomes
-    assert outcomes["export ros2"][0] == outcomes["export urscript"][0] == "exported", outcomes
+    assert outcomes["export ros2"][0] == "exported", outcomes
+    # The base is the C-arm robot: no UR program for it, in one line (issue 21).
+    assert outcomes["export urscript"][0] == "rejected", outcomes
+    assert "not a UR arm" in outcomes["export urscript"][1]
 
 
 def test_corrupted_result_folders_are_refused_in_one_line(bases, tmp_path):

@@ -8,7 +8,7 @@ import pytest
 import yaml
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
-from test_export import read_csv, saved  # noqa: F401 (the module fixture)
+from test_export import read_csv, saved, saved_ur  # noqa: F401 (the module fixtures)
 
 import drakerelax as dr
 from drakerelax.io.program import export
@@ -84,7 +84,7 @@ def test_topic_rate_and_replacing_a_bag(saved, tmp_path):  # noqa: F811
     )
 
 
-def test_format_and_topic_messages_name_the_python_arguments(saved, tmp_path):  # noqa: F811
+def test_format_and_topic_messages_name_the_python_arguments(saved, saved_ur, tmp_path):  # noqa: F811
     result = saved[1]
     with pytest.raises(dr.DrakeRelaxError, match=r"^format='ros3': unknown format \(known: "):
         result.export(tmp_path / "x", "ros3")
@@ -92,9 +92,8 @@ def test_format_and_topic_messages_name_the_python_arguments(saved, tmp_path):  
         result.export(tmp_path / "x", "rosbag2", topic="no spaces")
     with pytest.raises(dr.DrakeRelaxError, match=r"^topic: only the rosbag2 format"):
         result.export(tmp_path / "x", "urscript", topic="/a")
-    assert (
-        "# URScript from drakerelax" in result.export(tmp_path / "u.script", "URScript").read_text()
-    )
+    ur = saved_ur[1]  # a UR program needs a UR arm (issue 21)
+    assert "# URScript from drakerelax" in ur.export(tmp_path / "u.script", "URScript").read_text()
 
 
 def test_cli_export_rosbag2(saved, tmp_path):  # noqa: F811
