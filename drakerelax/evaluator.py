@@ -84,6 +84,8 @@ class Evaluator:
         self.resolution = resolution
         self.evaluations = 0
         self.ik_solves = 0
+        #: Analytic Jacobians taken (search.linear_model.analytic_model).
+        self.jacobians = 0
         self._law_cache = None  # (law, its values on the cost grid)
         #: Candidates per stacked pass of :meth:`evaluate_many`: 4 keep a pass's arrays
         #: (≈ 1 MB per candidate) in the cache and off fresh pages; 16 made minimax's

@@ -94,6 +94,8 @@ class Result:
     initial_motion_law: object = None  #: the scenario's law (bound to the nominal path)
     motion_law_history: list = None  #: case B: cost after each law-search sweep
     ik_solves: int = 0
+    #: Analytic Jacobians taken by minimax (each besides ``evaluations``).
+    jacobians: int = 0
     #: Speed envelopes (drakerelax.check.Envelope) of the final and the initial path
     #: under their laws; None on the intermediate results given to callbacks.
     envelope: object = None

@@ -34,6 +34,7 @@ def summary(result):
         "cost": float(result.cost),
         "iterations": int(result.iterations),
         "evaluations": int(result.evaluations),
+        "jacobians": int(result.jacobians),
         "wall_time_s": float(result.wall_time_s),
         "history": [float(c) for c in result.history],
         "duration_s": float(result.duration_s),

@@ -135,3 +135,75 @@ def positions(motion, coordinate, joint, axis, R, p, Q, out):
                 v2[i] = r20 * x0 + r21 * x1 + r22 * x2 + p2
         for i in range(n):
             out[start + i, 0], out[start + i, 1], out[start + i, 2] = v0[i], v1[i], v2[i]
+
+
+@njit(cache=True, error_model="numpy")
+def position_jacobians(motion, coordinate, joint, axis, R, p, Q, out, jac):
+    """As :func:`positions`, and the positional Jacobian ∂p/∂q of each end point.
+
+    Forward mode along the same steps: each joint's tangent vector is born at its step
+    (a × v for a rotation, a for a translation, in that step's frame) and is then carried
+    to the world by the rotations of the outer steps only (a tangent has no offset).
+
+    Parameters
+    ----------
+    jac : ndarray, shape (N, 3, nq)
+        Filled with ∂p/∂q (zero columns for joints off the chain).
+    """
+    nq = Q.shape[1]
+    t = np.zeros((nq, 3))
+    for i in range(Q.shape[0]):
+        v0, v1, v2 = 0.0, 0.0, 0.0
+        t[:, :] = 0.0
+        for s in range(motion.shape[0]):
+            kind, j = motion[s], joint[s]
+            if kind == ABOUT_COORDINATE_AXIS or kind == ABOUT_AXIS:
+                a0, a1, a2 = axis[s, 0], axis[s, 1], axis[s, 2]
+                if kind == ABOUT_COORDINATE_AXIS:
+                    a0, a1, a2 = 0.0, 0.0, 0.0
+                    sign = 1.0 if axis[s, coordinate[s]] > 0 else -1.0
+                    if coordinate[s] == 0:
+                        a0 = sign
+                    elif coordinate[s] == 1:
+                        a1 = sign
+                    else:
+                        a2 = sign
+                c, sn = math.cos(Q[i, j]), math.sin(Q[i, j])
+                # Rodrigues on the point and on every tangent born so far.
+                for r in range(nq + 1):
+                    if r < nq:
+                        x0, x1, x2 = t[r, 0], t[r, 1], t[r, 2]
+                    else:
+                        x0, x1, x2 = v0, v1, v2
+                    dot = (a0 * x0 + a1 * x1 + a2 * x2) * (1.0 - c)
+                    y0 = x0 * c + (a1 * x2 - a2 * x1) * sn + a0 * dot
+                    y1 = x1 * c + (a2 * x0 - a0 * x2) * sn + a1 * dot
+                    y2 = x2 * c + (a0 * x1 - a1 * x0) * sn + a2 * dot
+                    if r < nq:
+                        t[r, 0], t[r, 1], t[r, 2] = y0, y1, y2
+                    else:
+                        v0, v1, v2 = y0, y1, y2
+                # d/dq (Rot(a, q) v) = a × (Rot(a, q) v)
+                t[j, 0] += a1 * v2 - a2 * v1
+                t[j, 1] += a2 * v0 - a0 * v2
+                t[j, 2] += a0 * v1 - a1 * v0
+            elif kind == ALONG_AXIS:
+                qi = Q[i, j]
+                v0 += axis[s, 0] * qi
+                v1 += axis[s, 1] * qi
+                v2 += axis[s, 2] * qi
+                t[j, 0] += axis[s, 0]
+                t[j, 1] += axis[s, 1]
+                t[j, 2] += axis[s, 2]
+            for r in range(nq):
+                x0, x1, x2 = t[r, 0], t[r, 1], t[r, 2]
+                t[r, 0] = R[s, 0, 0] * x0 + R[s, 0, 1] * x1 + R[s, 0, 2] * x2
+                t[r, 1] = R[s, 1, 0] * x0 + R[s, 1, 1] * x1 + R[s, 1, 2] * x2
+                t[r, 2] = R[s, 2, 0] * x0 + R[s, 2, 1] * x1 + R[s, 2, 2] * x2
+            x0, x1, x2 = v0, v1, v2
+            v0 = R[s, 0, 0] * x0 + R[s, 0, 1] * x1 + R[s, 0, 2] * x2 + p[s, 0]
+            v1 = R[s, 1, 0] * x0 + R[s, 1, 1] * x1 + R[s, 1, 2] * x2 + p[s, 1]
+            v2 = R[s, 2, 0] * x0 + R[s, 2, 1] * x1 + R[s, 2, 2] * x2 + p[s, 2]
+        out[i, 0], out[i, 1], out[i, 2] = v0, v1, v2
+        for r in range(nq):
+            jac[i, 0, r], jac[i, 1, r], jac[i, 2, r] = t[r, 0], t[r, 1], t[r, 2]

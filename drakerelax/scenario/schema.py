@@ -112,22 +112,26 @@ class MinimaxSettings:
     regions in fractions of each coordinate's range; law nodes in node spacings)."""
 
     iterations: int = 500  #: SLP iterations at most
-    max_evaluations: int = 4000  #: evaluations at most, Jacobians included
+    #: evaluations at most, Jacobians included: a finite-difference Jacobian spends one
+    #: per column, an analytic one counts as 8 (search.linear_model.JACOBIAN_EVALUATIONS)
+    max_evaluations: int = 4000
+    #: "analytic" (exact, forward mode) or "finite_difference" (the reference)
+    jacobian: str = "analytic"
     trust_region: float = 0.02  #: initial half-width of the box |d| ≤ Δ
     trust_region_min: float = 1e-4  #: stop when Δ falls below this
     trust_region_max: float = 0.5
     grow: float = 2.0  #: Δ factor after a good step at the box's edge
     shrink: float = 0.4  #: Δ factor after a rejected or poor step
-    fd_step: float = 1e-3  #: forward-difference step (see the module's docstring)
+    fd_step: float = 1e-3  #: finite_difference: the forward-difference step
     active_fraction: float = 0.4  #: jerk peaks within this fraction of the max start the LP
     limit_fraction: float = 0.1  #: limit samples this close to a bound are linearised
     gain_floor: float = 1e-3  #: stop when the relative gain over gain_window iterations ...
     gain_window: int = 6  #: ... falls below gain_floor
-    branch_tol: float = 0.3  #: rad: a larger FD jump of a via q is an IK branch flip
+    branch_tol: float = 0.3  #: finite_difference, rad: a larger jump of a via q is a branch flip
     max_rounds: int = 20  #: constraint-generation rounds of one LP
     rows_per_round: int = 200  #: jerk rows added per round
     recoveries: int = 2  #: on a collapsed trust region, re-linearise this many times ...
-    recovery_fd_factor: float = 0.25  #: ... each with the FD step times this
+    recovery_fd_factor: float = 0.25  #: ... finite_difference: with the FD step times this
 
 
 @dataclass

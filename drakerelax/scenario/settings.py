@@ -12,6 +12,8 @@ from drakerelax.limits import MAX_LAW_NODES
 STEP_RULES = ("sweep", "per_coordinate")
 #: Strategies of the ``global`` method.
 GLOBAL_STRATEGIES = ("restarts", "cma")
+#: Jacobians of ``minimax`` (search/linear_model.py).
+MINIMAX_JACOBIANS = ("analytic", "finite_difference")
 
 #: Settings that may be zero; every other number of minimax/global must be positive.
 _MAY_BE_ZERO = {"restarts", "seed", "cma_population", "iterations", "recoveries"}
@@ -56,6 +58,11 @@ def check_optimizer(o):
         _check_positive_fields(o.minimax, "optimizer.minimax")
         if not 0 < o.minimax.active_fraction <= 1:
             raise ScenarioError("optimizer.minimax.active_fraction: must be in (0, 1]")
+        if o.minimax.jacobian not in MINIMAX_JACOBIANS:
+            raise ScenarioError(
+                f"optimizer.minimax.jacobian: unknown Jacobian '{o.minimax.jacobian}' "
+                f"(known: {', '.join(MINIMAX_JACOBIANS)})"
+            )
     g = o.global_search
     if g is not None:
         _check_positive_fields(g, "optimizer.global_search")

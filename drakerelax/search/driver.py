@@ -216,6 +216,7 @@ def _result(
         history=list(run.history),
         iterations=run.iterations,
         evaluations=evaluator.evaluations,
+        jacobians=evaluator.jacobians,
         wall_time_s=wall_time_s,
         trajectory=best.trajectory,
         via_points=via_points_of(robot, volumes, best),

@@ -13,8 +13,10 @@ instead of their maximum and solves, at each iteration, the epigraph LP
                 monotone law nodes              (when the law is optimised jointly)
                 |d| ≤ Δ                         trust region, d scaled by coordinate range
 
-with forward-difference Jacobians: one column per free coordinate, each changing one
-via-point (one IK) or one law node (no IK). scipy's HiGHS solves the LPs. Constraint
+with the exact (forward-mode) Jacobian of :mod:`drakerelax.search.linear_model` by
+default (``jacobian: analytic``), or forward differences (``finite_difference``, the
+reference: one column per free coordinate, each changing one via-point (one IK) or one
+law node (no IK)). The LPs are in :mod:`drakerelax.search.minimax_lp` (HiGHS). Constraint
 generation keeps them small: the LP starts from the time-local peaks of the signed
 jerk within ``active_fraction`` of the maximum (and the rows that bound the previous
 LP), then adds every peak the step would push above t and solves again, so the result
@@ -23,21 +25,21 @@ and the candidate keeps the limits (when the start did); Δ grows after a good s
 the box's edge and shrinks after a bad one (a rejected step re-uses the Jacobian, so it
 costs one evaluation).
 
-Honest stopping figures. Below about 1 % the max-jerk cost is noisy in the parameters:
-its arg-max jumps between samples, and the IK tolerance and the dense arc-length
-re-spline perturb single samples, so a step of 0.05 % of a range can move it ≈ 1 % near
-the optimum. The method therefore never differences the cost, only each jerk *sample*,
-which is far smoother; on the case study a step of 0.1 % of a range (``fd_step``) gave
-better Jacobians than 0.5 %. The acceptance test always uses the true cost, so Jacobian
-noise costs rejected steps, never a wrong answer. The trust-region floor (1e-4, ten
-times below the FD step) and the gain floor (0.1 % over 6 iterations) stop the search
-where the model is noise-dominated and the true cost can no longer rank the steps.
-Before it stops on a collapsed trust region, it re-linearises (``recoveries``, default 2)
-with the FD step divided by 4 each time, from the initial trust region: the SLP ends in
-different local optima for small changes of its linearisation (on case A with the
-closed-form IK, 0.39 / 0.26 / 0.24 rad/s³ for no recovery at Δ₀ = 0.05 / Δ₀ = 0.02 /
-Δ₀ = 0.02 with two recoveries; measured, see benchmarks/README.md), and a second
-linearisation often finds a way on.
+Stopping. The max-jerk cost is not smooth: its arg-max jumps between samples and
+joints, and the jerk itself jumps where a sample crosses a re-spline knot. The
+acceptance test always uses the true cost, so a model that misleads costs rejected
+steps, never a wrong answer. The trust-region floor (1e-4) and the gain floor (0.1 %
+over 6 iterations) stop the search. Before it stops on a collapsed trust region, it
+re-linearises (``recoveries``, default 2) from the initial trust region and a fresh
+set of LP rows. With finite differences the FD step is divided by 4 each time (a
+second, different linearisation often finds a way on); with exact derivatives the
+linearisation at the same point is the same, so a recovery only restarts the trust
+region (a larger box reaches another active set of the max).
+
+Forward differences were inaccurate (median relative error 3e-3 on the LP's rows at
+the start, up to 121 next to a knot) and made the result depend on round-off: a change
+of one input by 1e-9 moved case A's optimum by 25 %. The exact Jacobian costs a few
+evaluations' time instead of one evaluation per column (benchmarks/bench_jacobian.py).
 
 Costs other than ``max_joint_jerk`` get a smooth model on the same Jacobian, and the
 run says so in its notes: Gauss–Newton steps (SLSQP) for ``rms_joint_jerk``, linear
@@ -45,84 +47,26 @@ trust-region steps (LP) on the cost gradient for any other callable.
 """
 
 import functools
-import math
 
 import numpy as np
-from scipy.optimize import linprog, minimize
 
 from drakerelax.costs import max_joint_jerk, rms_joint_jerk
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.motion import Nodes, nodes_from
 from drakerelax.scenario.schema import MinimaxSettings
 from drakerelax.search.core import Run, Stop, frees_clearance
+from drakerelax.search.linear_model import (
+    JACOBIAN_EVALUATIONS,
+    analytic_model,
+    finite_difference_model,
+)
+from drakerelax.search.minimax_lp import (
+    EpigraphLP,
+    restoration_step,
+    smooth_step,
+    step_constraints,
+)
 from drakerelax.search.parameter_sets import StepSpace
-from drakerelax.search.warm_lp import WarmLP
-
-
-def _limit_rows(evaluation, robot, fraction):
-    """(kind, flat index, lower, upper) of the limit samples near their bounds."""
-    s = evaluation.samples
-    span = robot.position_upper - robot.position_lower
-    lower, upper = robot.position_lower, robot.position_upper
-    near = [
-        ("q", lower, upper, (s.q < lower + fraction * span) | (s.q > upper - fraction * span)),
-        (
-            "qd",
-            -robot.velocity_limits,
-            robot.velocity_limits,
-            np.abs(s.qd) > (1 - fraction) * robot.velocity_limits,
-        ),
-        (
-            "qdd",
-            -robot.acceleration_limits,
-            robot.acceleration_limits,
-            np.abs(s.qdd) > (1 - fraction) * robot.acceleration_limits,
-        ),
-    ]
-    rows = []
-    for kind, low, high, mask in near:
-        flat = np.flatnonzero(mask.ravel())
-        joint = flat % s.q.shape[1]
-        rows.append((kind, flat, low[joint], high[joint]))
-    if evaluation.clearance is not None:
-        # Clearance intervals within CLEARANCE_BAND of their margin: excess + J d ≥ 0.
-        flat = np.flatnonzero(evaluation.clearance < CLEARANCE_BAND)
-        rows.append(("clearance", flat, np.zeros(flat.size), np.full(flat.size, np.inf)))
-    return rows
-
-
-#: Clearance intervals whose excess over the margin is below this (m) get LP rows.
-CLEARANCE_BAND = 0.05
-
-
-def _values(evaluation, limits):
-    """All jerk samples (flat) and the selected limit samples of an evaluation."""
-    s = evaluation.samples
-
-    def values(kind, flat):
-        if kind == "clearance":
-            return evaluation.clearance[flat]
-        return getattr(s, kind).ravel()[flat]
-
-    return s.qddd.ravel().copy(), [values(kind, flat) for kind, flat, _, _ in limits]
-
-
-def _peaks(values, mask):
-    """Flat indices (into the (N, nq) grid) of the samples in ``mask`` that are local
-    maxima in time of ``values``: neighbouring samples of one joint are nearly the same
-    LP row, so the peaks carry the constraint at a fraction of the rows."""
-    padded = np.pad(values, ((1, 1), (0, 0)), constant_values=-np.inf)
-    peak = (values >= padded[:-2]) & (values >= padded[2:]) & mask
-    return np.flatnonzero(peak.ravel())
-
-
-class _Model:
-    """The linearisation at one evaluation: jerk and limit samples and their Jacobians."""
-
-    def __init__(self, limits, j0, l0, J, L, g, frozen):
-        self.limits, self.j0, self.l0, self.J, self.L, self.g = limits, j0, l0, J, L, g
-        self.frozen = frozen
-
 
 class _Minimax:
     """One SLP run; see the module docstring."""
@@ -131,14 +75,36 @@ class _Minimax:
         self.evaluator, self.run, self.settings = evaluator, run, settings
         self.space, self.law = space, law
         self.first_evaluation = evaluator.evaluations
-        self.rows = None  # jerk rows that bound the last LP: they seed the next
-        self._lp = None  # (model, A, b, WarmLP, its jerk rows) of the last epigraph step
+        self.first_jacobian = evaluator.jacobians
+        nq = run.best.samples.qddd.shape[1]
+        self.lp = EpigraphLP(settings, nq)
         self.fd_step = settings.fd_step
+        self.analytic = settings.jacobian == "analytic" and self._analytic_applies(run)
 
-    def spend(self):
+    def _analytic_applies(self, run):
+        """Whether the exact Jacobian covers this problem; a note says why not."""
+        why = ""
+        if self.evaluator.cost not in (max_joint_jerk, rms_joint_jerk):
+            why = "the cost is no function of the jerk samples alone"
+        elif self.evaluator.clearance is not None:
+            why = "clearance rows have no exact Jacobian yet"
+        elif self.evaluator.robot.num_positions != 6:
+            why = "the arm is not six-jointed (its IK is no function of the pose alone)"
+        elif getattr(self.evaluator.motion_law, "needs_path_length", False):
+            why = "the law depends on the path length"
+        if why:
+            run.notes.append(f"minimax: finite-difference Jacobians ({why})")
+        return not why
+
+    def used(self):
+        """Evaluations spent, an analytic Jacobian counted as JACOBIAN_EVALUATIONS."""
+        jacobians = self.evaluator.jacobians - self.first_jacobian
+        spent = self.evaluator.evaluations - self.first_evaluation
+        return spent + JACOBIAN_EVALUATIONS * jacobians
+
+    def spend(self, count=1):
         self.run.check_time()
-        used = self.evaluator.evaluations - self.first_evaluation
-        if used + 1 > self.settings.max_evaluations:
+        if self.used() + count > self.settings.max_evaluations:
             raise Stop(StopReason.EVALUATIONS)
 
     def evaluate(self, u, law, base):
@@ -148,208 +114,16 @@ class _Minimax:
         return self.evaluator.evaluate(u, base=base)
 
     def jacobian(self, base):
-        """Values at ``base`` and their forward differences, one column per variable.
-
-        The path columns are evaluated together (``Evaluator.evaluate_many``, a chunk at
-        a time, each trial reduced to its values at once: keeping 63 whole evaluations,
-        ≈ 1 MB each, cost 10,000 page faults and 40 % of a case-A Jacobian): first every
-        column's first FD sign, then, in a second pass, the other sign of the columns
-        whose first one failed. The evaluation budget is spent as if one by one."""
-        space, settings = self.space, self.settings
-        limits = _limit_rows(base, self.evaluator.robot, settings.limit_fraction)
-        j0, l0 = _values(base, limits)
-        # Built by rows (one contiguous row per variable), used as its transpose J.
-        JT = np.zeros((space.n, j0.size))
-        L = [np.zeros((v.size, space.n)) for v in l0]
-        g = np.zeros(space.n)
-        frozen = np.zeros(space.n, bool)
-        signs = {k: list(space.fd_signs(base.u, k, self.fd_step)) for k in range(space.n)}
-        columns, pending = {}, [k for k in range(space.n) if signs[k]]
-        while pending:
-            self.run.check_time()
-            used = self.evaluator.evaluations - self.first_evaluation
-            room = settings.max_evaluations - used
-            batch, rest = pending[:room], pending[room:]
-            trials = {}
-            path = []
-            for k in batch:
-                h = signs[k].pop(0)
-                d = np.zeros(space.n)
-                d[k] = h
-                try:
-                    u, law_k = space.apply(base.u, self.law, d)
-                except DrakeRelaxError:
-                    continue
-                if k < space.n_path:
-                    path.append((k, u))
-                else:
-                    try:
-                        trial = self.evaluator.evaluate_motion_law(law_k, base)
-                    except DrakeRelaxError:
-                        continue
-                    trials[k] = (_values(trial, limits), trial.cost, h)
-            chunk = self.evaluator.chunk
-            for first in range(0, len(path), chunk):
-                part = path[first : first + chunk]
-                evaluated = self.evaluator.evaluate_many(
-                    [u for _, u in part], base=base, return_exceptions=True
+        """The linearisation at ``base`` (:mod:`drakerelax.search.linear_model`)."""
+        if self.analytic:
+            self.spend(JACOBIAN_EVALUATIONS)
+            try:
+                return analytic_model(
+                    self.evaluator, self.space, self.law, base, self.settings.limit_fraction
                 )
-                for (k, u), trial in zip(part, evaluated):
-                    if isinstance(trial, DrakeRelaxError):
-                        continue  # unreachable, or a degenerate path
-                    i = space.coords[k][0]
-                    if np.max(np.abs(trial.q[i] - base.q[i])) > settings.branch_tol:
-                        continue  # the IK jumped branch: not a derivative
-                    step = space.step_of(k, base.u, u)
-                    trials[k] = (_values(trial, limits), trial.cost, step)
-            for k in batch:
-                if k in trials and abs(trials[k][2]) > 1e-3 * self.fd_step:
-                    columns[k] = trials[k]
-            if rest:
-                raise Stop(StopReason.EVALUATIONS)
-            pending = [k for k in batch if k not in columns and signs[k]]
-        for k in range(space.n):
-            if k not in columns:
-                frozen[k] = True  # a zero column: keep the coordinate still this step
-                continue
-            (jt, lt), cost, step = columns[k]
-            JT[k] = (jt - j0) / step
-            for m in range(len(L)):
-                L[m][:, k] = (lt[m] - l0[m]) / step
-            g[k] = (cost - base.cost) / step
-        return _Model(limits, j0, l0, JT.T, L, g, frozen)
-
-    def constraints(self, model, current, delta):
-        """Bounds and all inequality rows (parameter sets and linearised limits)."""
-        lo, hi, A, b = self.space.constraints(current.u, self.law, delta)
-        lo[model.frozen], hi[model.frozen] = 0.0, 0.0
-        for Lm, v, (_, _, low, high) in zip(model.L, model.l0, model.limits):
-            if v.size:
-                upper, lower = np.isfinite(high), np.isfinite(low)
-                A = np.vstack([A, Lm[upper], -Lm[lower]])
-                # A row already broken (an infeasible start) asks only not to get worse.
-                b = np.concatenate(
-                    [b, np.maximum(high - v, 0)[upper], np.maximum(v - low, 0)[lower]]
-                )
-        return lo, hi, A, b
-
-    def epigraph_step(self, model, lo, hi, A, b):
-        """min t s.t. ±(j0 + J d) ≤ t, by constraint generation; (d, predicted cost).
-
-        The LP is kept (:class:`WarmLP`) while the linearisation and the fixed rows stay
-        the same: the generation rounds add rows to it, and a rejected step's smaller
-        trust region only changes its bounds, so HiGHS goes on from its last basis."""
-        settings, j0, J = self.settings, model.j0, model.J
-        nq = self.run.best.samples.qddd.shape[1]
-        signed = np.concatenate([j0, -j0])
-
-        def peaks(values, level):
-            grid = values.reshape(2, -1, nq)
-            return np.concatenate(
-                [_peaks(grid[0], grid[0] > level), j0.size + _peaks(grid[1], grid[1] > level)]
-            )
-
-        rows = peaks(signed, (1 - settings.active_fraction) * np.max(signed))
-        if self.rows is not None:
-            rows = np.union1d(rows, self.rows).astype(int)
-        lp, in_lp = self._lp_for(model, lo, hi, A, b)
-
-        def add(new):
-            new = np.setdiff1d(new, in_lp).astype(int)
-            sign = np.where(new < j0.size, 1.0, -1.0)[:, None]
-            lp.add_rows(np.hstack([sign * J[new % j0.size], -np.ones((new.size, 1))]), -signed[new])
-            return np.union1d(in_lp, new).astype(int)
-
-        in_lp = add(rows)
-        for _ in range(settings.max_rounds):
-            x = lp.solve()
-            if x is None:
-                self._lp = None
-                return None
-            d, t = x[:-1], x[-1]
-            linear = j0 + J @ d
-            model_signed = np.concatenate([linear, -linear])
-            missing = peaks(model_signed, t * (1 + 1e-9) + 1e-12)
-            if missing.size == 0:
-                break
-            # The worst missing peaks first, so the rounds stay few and small.
-            order = np.argsort(-model_signed[missing])[: settings.rows_per_round]
-            in_lp = add(missing[order])
-        self._lp = (model, A, b, lp, in_lp)
-        # Only the rows near binding seed the next linearisation's LP, so it stays small.
-        self.rows = in_lp[model_signed[in_lp] >= (1 - settings.active_fraction) * t]
-        return d, float(np.max(np.abs(linear)))
-
-    def _lp_for(self, model, lo, hi, A, b):
-        """The kept LP and its jerk rows when ``model`` and the fixed rows are the last
-        step's (with the new bounds), else a new LP holding the fixed rows."""
-        bounds_lo, bounds_hi = np.append(lo, 0.0), np.append(hi, np.inf)
-        if self._lp is not None:
-            kept_model, kept_A, kept_b, lp, in_lp = self._lp
-            if kept_model is model and np.array_equal(kept_A, A) and np.array_equal(kept_b, b):
-                lp.set_bounds(bounds_lo, bounds_hi)
-                return lp, in_lp
-        n = model.J.shape[1]
-        cost = np.zeros(n + 1)
-        cost[-1] = 1.0
-        lp = WarmLP(cost, bounds_lo, bounds_hi)
-        lp.add_rows(np.hstack([A, np.zeros((len(b), 1))]), b)
-        return lp, np.zeros(0, int)
-
-    def smooth_step(self, model, lo, hi, A, b, current):
-        """A trust-region step of a smooth model: Gauss–Newton on the jerk samples for
-        ``rms_joint_jerk``, the linear model of the cost otherwise."""
-        j0, J = model.j0, model.J
-        if self.evaluator.cost is rms_joint_jerk:
-
-            def mean_square(d):
-                r = j0 + J @ d
-                return r @ r / r.size, 2 * J.T @ r / r.size
-
-            constraints = (
-                [{"type": "ineq", "fun": lambda d: b - A @ d, "jac": lambda d: -A}]
-                if len(b)
-                else []
-            )
-            res = minimize(
-                mean_square,
-                np.zeros(J.shape[1]),
-                jac=True,
-                method="SLSQP",
-                bounds=list(zip(lo, hi)),
-                constraints=constraints,
-            )
-            scale = current.cost / math.sqrt(max(j0 @ j0 / j0.size, 1e-300))
-            return res.x, scale * math.sqrt(max(mean_square(res.x)[0], 0.0))
-        res = linprog(
-            model.g,
-            A_ub=A if len(b) else None,
-            b_ub=b if len(b) else None,
-            bounds=list(zip(lo, hi)),
-            method="highs",
-        )
-        return (res.x, current.cost + model.g @ res.x) if res.status == 0 else None
-
-    def restoration_step(self, model, lo, hi, A, b, current):
-        """A colliding path first: max s s.t. excess_k + C_k d ≥ s on the clearance rows
-        (the other rows as usual, within the trust region), until it keeps the margin;
-        the cost may rise on the way (steps are kept when they collide less)."""
-        rows = [m for m, (kind, *_) in enumerate(model.limits) if kind == "clearance"]
-        if not rows or not model.l0[rows[0]].size:
-            return None
-        C, excess = model.L[rows[0]], model.l0[rows[0]]
-        n = C.shape[1]
-        cost = np.zeros(n + 1)
-        cost[-1] = -1.0
-        A_ub = np.vstack(
-            [np.hstack([-C, np.ones((len(excess), 1))]), np.hstack([A, np.zeros((len(b), 1))])]
-        )
-        b_ub = np.concatenate([excess, b])
-        bounds = list(zip(lo, hi)) + [(None, CLEARANCE_BAND)]
-        res = linprog(cost, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
-        if res.status != 0:
-            return None
-        return res.x[:-1], None  # no cost prediction: an accepted step counts as good
+            except DrakeRelaxError as error:
+                self.run.notes.append(f"minimax: a finite-difference Jacobian ({error})")
+        return finite_difference_model(self, base)
 
     def iterate(self, current):
         """The SLP loop from ``current``; returns when a stop is raised."""
@@ -362,15 +136,13 @@ class _Minimax:
             if model is None:
                 model = self.jacobian(current)
             self.spend()
-            lo, hi, A, b = self.constraints(model, current, delta)
+            lo, hi, A, b = step_constraints(self.space, self.law, model, current, delta)
             if current.clearance is not None and current.clearance.min() < 0:
-                outcome = self.restoration_step(model, lo, hi, A, b, current)
+                outcome = restoration_step(model, lo, hi, A, b)
+            elif epigraph:
+                outcome = self.lp.step(model, lo, hi, A, b)
             else:
-                outcome = (
-                    self.epigraph_step(model, lo, hi, A, b)
-                    if epigraph
-                    else self.smooth_step(model, lo, hi, A, b, current)
-                )
+                outcome = smooth_step(self.evaluator.cost, model, lo, hi, A, b, current)
             candidate, predicted = None, None
             if outcome is not None:
                 d, predicted = outcome
@@ -408,11 +180,15 @@ class _Minimax:
             if delta < settings.trust_region_min:
                 if recoveries == 0:
                     raise Stop(StopReason.TRUST_REGION)
-                # Collapsed on one linearisation: try another (a larger FD step sees past
-                # sample noise and small kinks), from the initial trust region.
+                # Collapsed on one linearisation: from the initial trust region again,
+                # with another linearisation when differenced (a larger FD step sees
+                # past sample noise and small kinks); an exact one is the same.
                 recoveries -= 1
-                self.fd_step *= settings.recovery_fd_factor
-                delta, model, self.rows = settings.trust_region, None, None
+                if not self.analytic:
+                    self.fd_step *= settings.recovery_fd_factor
+                    model = None
+                delta = settings.trust_region
+                self.lp.reset()
                 window_start = len(run.history)
             w, history = settings.gain_window, run.history
             colliding = current.clearance is not None and current.clearance.min() < 0

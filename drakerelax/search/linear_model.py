@@ -1,0 +1,232 @@
+"""The linearisation the SLP of :mod:`drakerelax.search.minimax` steps on: the jerk
+samples and the near-active limit (and clearance) samples of one evaluation, and their
+Jacobian with respect to the step variables (:class:`~drakerelax.search.parameter_sets.
+StepSpace`).
+
+Two Jacobians (``optimizer.minimax.jacobian``):
+
+- ``analytic`` (the default), exact derivatives in forward mode: dq/du at each via-point
+  by the implicit function theorem (:mod:`drakerelax.robot.ik_tangents`), pushed through
+  the trajectory builder (:mod:`drakerelax.trajectory.tangents`); the law's node columns
+  by the chain rule. No evaluation is spent; :data:`JACOBIAN_EVALUATIONS` says what one
+  counts against ``max_evaluations``. A via-point whose tool Jacobian is singular has
+  its coordinates frozen for the step (they replace the branch-jump test).
+- ``finite_difference``, the reference: one forward difference per variable, one IK
+  per path column, evaluated together (:meth:`Evaluator.evaluate_many`).
+"""
+
+import numpy as np
+
+from drakerelax.errors import DrakeRelaxError, StopReason
+from drakerelax.robot.ik_tangents import ik_tangents
+from drakerelax.search.core import Stop
+from drakerelax.trajectory.tangents import PathLinearisation, node_law_tangents
+
+#: Clearance intervals whose excess over the margin is below this (m) get LP rows.
+CLEARANCE_BAND = 0.05
+#: What one analytic Jacobian counts against ``max_evaluations``: a fixed number, so the
+#: budget is predictable; about its cost in evaluations' time on case A
+#: (benchmarks/bench_jacobian.py).
+JACOBIAN_EVALUATIONS = 8
+_ORDER = {"q": 0, "qd": 1, "qdd": 2}
+
+
+def limit_rows(evaluation, robot, fraction):
+    """(kind, flat index, lower, upper) of the limit samples near their bounds."""
+    s = evaluation.samples
+    span = robot.position_upper - robot.position_lower
+    lower, upper = robot.position_lower, robot.position_upper
+    near = [
+        ("q", lower, upper, (s.q < lower + fraction * span) | (s.q > upper - fraction * span)),
+        (
+            "qd",
+            -robot.velocity_limits,
+            robot.velocity_limits,
+            np.abs(s.qd) > (1 - fraction) * robot.velocity_limits,
+        ),
+        (
+            "qdd",
+            -robot.acceleration_limits,
+            robot.acceleration_limits,
+            np.abs(s.qdd) > (1 - fraction) * robot.acceleration_limits,
+        ),
+    ]
+    rows = []
+    for kind, low, high, mask in near:
+        flat = np.flatnonzero(mask.ravel())
+        joint = flat % s.q.shape[1]
+        rows.append((kind, flat, low[joint], high[joint]))
+    if evaluation.clearance is not None:
+        # Clearance intervals within CLEARANCE_BAND of their margin: excess + J d ≥ 0.
+        flat = np.flatnonzero(evaluation.clearance < CLEARANCE_BAND)
+        rows.append(("clearance", flat, np.zeros(flat.size), np.full(flat.size, np.inf)))
+    return rows
+
+
+def sample_values(evaluation, limits):
+    """All jerk samples (flat) and the selected limit samples of an evaluation."""
+    s = evaluation.samples
+
+    def values(kind, flat):
+        if kind == "clearance":
+            return evaluation.clearance[flat]
+        return getattr(s, kind).ravel()[flat]
+
+    return s.qddd.ravel().copy(), [values(kind, flat) for kind, flat, _, _ in limits]
+
+
+def peaks(values, mask):
+    """Flat indices (into the (N, nq) grid) of the samples in ``mask`` that are local
+    maxima in time of ``values``: neighbouring samples of one joint are nearly the same
+    LP row, so the peaks carry the constraint at a fraction of the rows."""
+    padded = np.pad(values, ((1, 1), (0, 0)), constant_values=-np.inf)
+    peak = (values >= padded[:-2]) & (values >= padded[2:]) & mask
+    return np.flatnonzero(peak.ravel())
+
+
+class Model:
+    """The linearisation at one evaluation: jerk and limit samples and their Jacobians
+    (``J`` (rows, n) of the jerk samples, ``L`` one per limit kind, ``g`` the cost's
+    gradient where known), and the variables ``frozen`` for the step."""
+
+    def __init__(self, limits, j0, l0, J, L, g, frozen):
+        self.limits, self.j0, self.l0, self.J, self.L, self.g = limits, j0, l0, J, L, g
+        self.frozen = frozen
+
+
+def analytic_model(evaluator, space, law, base, limit_fraction):
+    """The exact linearisation at ``base`` (see the module docstring).
+
+    Raises
+    ------
+    DrakeRelaxError
+        When the path cannot be linearised (a standing tool point, a singular system).
+    """
+    limits = limit_rows(base, evaluator.robot, limit_fraction)
+    j0, l0 = sample_values(base, limits)
+    nq = base.samples.q.shape[1]
+    rows = [
+        np.column_stack([flat // nq, flat % nq, np.full(flat.size, _ORDER[kind])])
+        for kind, flat, _, _ in limits
+        if kind != "clearance"
+    ]
+    rows = np.vstack(rows) if rows else np.zeros((0, 3), int)
+    linear = PathLinearisation(
+        evaluator.robot,
+        base.q,
+        base.trajectory.motion_law,
+        base.samples.t,
+        evaluator.sample_rate_hz,
+        evaluator.resolution,
+    )
+    frozen = np.zeros(space.n, bool)
+    via, dq, columns = [], [], []
+    by_volume = {}
+    for k, (i, j, span, _) in enumerate(space.coords):
+        by_volume.setdefault(i, []).append((k, j, span))
+    for i, members in by_volume.items():
+        tangents = ik_tangents(
+            evaluator.robot, evaluator.volumes[i], base.u[i], base.q[i], [j for _, j, _ in members]
+        )
+        for m, (k, _, span) in enumerate(members):
+            if tangents is None:
+                frozen[k] = True  # singular: no derivative, keep the via-point still
+                continue
+            via.append(i)
+            dq.append(tangents[m] * span)
+            columns.append(k)
+    JT = np.zeros((space.n, j0.size))
+    R = np.zeros((space.n, len(rows)))
+    if columns:
+        jerk, out = linear.via_tangents(np.array(via), np.array(dq), rows)
+        JT[columns] = jerk.reshape(len(columns), -1)
+        R[columns] = out
+    if space.n_law:
+        dlaw = node_law_tangents(law, base.samples.t) * space.spacing
+        jerk, out = linear.law_tangents(dlaw, rows)
+        JT[space.n_path :] = jerk.reshape(space.n_law, -1)
+        R[space.n_path :] = out
+    L, first = [], 0
+    for kind, flat, _, _ in limits:
+        if kind == "clearance":
+            raise DrakeRelaxError("clearance rows have no analytic Jacobian here")
+        L.append(R[:, first : first + flat.size].T.copy())
+        first += flat.size
+    evaluator.jacobians += 1
+    return Model(limits, j0, l0, JT.T, L, None, frozen)
+
+
+def finite_difference_model(search, base):
+    """Values at ``base`` and their forward differences, one column per variable.
+
+    ``search`` is the running SLP (its evaluator, run, settings, space, law, FD step and
+    evaluation budget). The path columns are evaluated together
+    (``Evaluator.evaluate_many``, a chunk at a time, each trial reduced to its values at
+    once: keeping 63 whole evaluations, ≈ 1 MB each, cost 10,000 page faults and 40 % of
+    a case-A Jacobian): first every column's first FD sign, then, in a second pass, the
+    other sign of the columns whose first one failed. The evaluation budget is spent as
+    if one by one."""
+    space, settings, evaluator = search.space, search.settings, search.evaluator
+    limits = limit_rows(base, evaluator.robot, settings.limit_fraction)
+    j0, l0 = sample_values(base, limits)
+    # Built by rows (one contiguous row per variable), used as its transpose J.
+    JT = np.zeros((space.n, j0.size))
+    L = [np.zeros((v.size, space.n)) for v in l0]
+    g = np.zeros(space.n)
+    frozen = np.zeros(space.n, bool)
+    fd_step = search.fd_step
+    signs = {k: list(space.fd_signs(base.u, k, fd_step)) for k in range(space.n)}
+    columns, pending = {}, [k for k in range(space.n) if signs[k]]
+    while pending:
+        search.run.check_time()
+        used = evaluator.evaluations - search.first_evaluation
+        room = settings.max_evaluations - used
+        batch, rest = pending[:room], pending[room:]
+        trials = {}
+        path = []
+        for k in batch:
+            h = signs[k].pop(0)
+            d = np.zeros(space.n)
+            d[k] = h
+            try:
+                u, law_k = space.apply(base.u, search.law, d)
+            except DrakeRelaxError:
+                continue
+            if k < space.n_path:
+                path.append((k, u))
+            else:
+                try:
+                    trial = evaluator.evaluate_motion_law(law_k, base)
+                except DrakeRelaxError:
+                    continue
+                trials[k] = (sample_values(trial, limits), trial.cost, h)
+        chunk = evaluator.chunk
+        for first in range(0, len(path), chunk):
+            part = path[first : first + chunk]
+            evaluated = evaluator.evaluate_many(
+                [u for _, u in part], base=base, return_exceptions=True
+            )
+            for (k, u), trial in zip(part, evaluated):
+                if isinstance(trial, DrakeRelaxError):
+                    continue  # unreachable, or a degenerate path
+                i = space.coords[k][0]
+                if np.max(np.abs(trial.q[i] - base.q[i])) > settings.branch_tol:
+                    continue  # the IK jumped branch: not a derivative
+                step = space.step_of(k, base.u, u)
+                trials[k] = (sample_values(trial, limits), trial.cost, step)
+        for k in batch:
+            if k in trials and abs(trials[k][2]) > 1e-3 * fd_step:
+                columns[k] = trials[k]
+        if rest:
+            raise Stop(StopReason.EVALUATIONS)
+        pending = [k for k in batch if k not in columns and signs[k]]
+    for k in range(space.n):
+        if k not in columns:
+            frozen[k] = True  # a zero column: keep the coordinate still this step
+            continue
+        (jt, lt), cost, step = columns[k]
+        JT[k] = (jt - j0) / step
+        for m in range(len(L)):
+            L[m][:, k] = (lt[m] - l0[m]) / step
+        g[k] = (cost - base.cost) / step
+    return Model(limits, j0, l0, JT.T, L, g, frozen)

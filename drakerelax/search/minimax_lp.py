@@ -1,0 +1,160 @@
+"""The linear programs of one SLP step of :mod:`drakerelax.search.minimax`, on a
+:class:`~drakerelax.search.linear_model.Model`: the epigraph LP of the max jerk by
+constraint generation (kept warm across steps, :class:`WarmLP`), the smooth models of
+other costs, and the clearance restoration LP of a colliding start.
+"""
+
+import math
+
+import numpy as np
+from scipy.optimize import linprog, minimize
+
+from drakerelax.costs import rms_joint_jerk
+from drakerelax.search.linear_model import CLEARANCE_BAND, peaks
+from drakerelax.search.warm_lp import WarmLP
+
+
+def step_constraints(space, law, model, current, delta):
+    """Bounds and all inequality rows (parameter sets and linearised limits)."""
+    lo, hi, A, b = space.constraints(current.u, law, delta)
+    lo[model.frozen], hi[model.frozen] = 0.0, 0.0
+    for Lm, v, (_, _, low, high) in zip(model.L, model.l0, model.limits):
+        if v.size:
+            upper, lower = np.isfinite(high), np.isfinite(low)
+            A = np.vstack([A, Lm[upper], -Lm[lower]])
+            # A row already broken (an infeasible start) asks only not to get worse.
+            b = np.concatenate([b, np.maximum(high - v, 0)[upper], np.maximum(v - low, 0)[lower]])
+    return lo, hi, A, b
+
+
+class EpigraphLP:
+    """min t s.t. ±(j0 + J d) ≤ t and the step's rows, by constraint generation.
+
+    The LP is kept (:class:`WarmLP`) while the linearisation and the fixed rows stay the
+    same: the generation rounds add rows to it, and a rejected step's smaller trust
+    region only changes its bounds, so HiGHS goes on from its last basis. The jerk rows
+    near binding at the last solution seed the next linearisation's LP."""
+
+    def __init__(self, settings, nq):
+        self.settings, self.nq = settings, nq
+        self.rows = None  # jerk rows that bound the last LP: they seed the next
+        self._lp = None  # (model, A, b, WarmLP, its jerk rows) of the last step
+        #: LP solves (each constraint-generation round is one).
+        self.solves = 0
+
+    def reset(self):
+        self.rows, self._lp = None, None
+
+    def step(self, model, lo, hi, A, b):
+        """(d, predicted cost), or None when the LP has no solution."""
+        settings, j0, J, nq = self.settings, model.j0, model.J, self.nq
+        signed = np.concatenate([j0, -j0])
+
+        def peak_rows(values, level):
+            grid = values.reshape(2, -1, nq)
+            return np.concatenate(
+                [peaks(grid[0], grid[0] > level), j0.size + peaks(grid[1], grid[1] > level)]
+            )
+
+        rows = peak_rows(signed, (1 - settings.active_fraction) * np.max(signed))
+        if self.rows is not None:
+            rows = np.union1d(rows, self.rows).astype(int)
+        lp, in_lp = self._lp_for(model, lo, hi, A, b)
+
+        def add(new):
+            new = np.setdiff1d(new, in_lp).astype(int)
+            sign = np.where(new < j0.size, 1.0, -1.0)[:, None]
+            lp.add_rows(np.hstack([sign * J[new % j0.size], -np.ones((new.size, 1))]), -signed[new])
+            return np.union1d(in_lp, new).astype(int)
+
+        in_lp = add(rows)
+        for _ in range(settings.max_rounds):
+            x = lp.solve()
+            self.solves += 1
+            if x is None:
+                self._lp = None
+                return None
+            d, t = x[:-1], x[-1]
+            linear = j0 + J @ d
+            model_signed = np.concatenate([linear, -linear])
+            missing = peak_rows(model_signed, t * (1 + 1e-9) + 1e-12)
+            if missing.size == 0:
+                break
+            # The worst missing peaks first, so the rounds stay few and small.
+            order = np.argsort(-model_signed[missing])[: settings.rows_per_round]
+            in_lp = add(missing[order])
+        self._lp = (model, A, b, lp, in_lp)
+        # Only the rows near binding seed the next linearisation's LP, so it stays small.
+        self.rows = in_lp[model_signed[in_lp] >= (1 - settings.active_fraction) * t]
+        return d, float(np.max(np.abs(linear)))
+
+    def _lp_for(self, model, lo, hi, A, b):
+        """The kept LP and its jerk rows when ``model`` and the fixed rows are the last
+        step's (with the new bounds), else a new LP holding the fixed rows."""
+        bounds_lo, bounds_hi = np.append(lo, 0.0), np.append(hi, np.inf)
+        if self._lp is not None:
+            kept_model, kept_A, kept_b, lp, in_lp = self._lp
+            if kept_model is model and np.array_equal(kept_A, A) and np.array_equal(kept_b, b):
+                lp.set_bounds(bounds_lo, bounds_hi)
+                return lp, in_lp
+        n = model.J.shape[1]
+        cost = np.zeros(n + 1)
+        cost[-1] = 1.0
+        lp = WarmLP(cost, bounds_lo, bounds_hi)
+        lp.add_rows(np.hstack([A, np.zeros((len(b), 1))]), b)
+        return lp, np.zeros(0, int)
+
+
+def smooth_step(cost, model, lo, hi, A, b, current):
+    """A trust-region step of a smooth model: Gauss–Newton on the jerk samples for
+    ``rms_joint_jerk``, the linear model of the cost otherwise."""
+    j0, J = model.j0, model.J
+    if cost is rms_joint_jerk:
+
+        def mean_square(d):
+            r = j0 + J @ d
+            return r @ r / r.size, 2 * J.T @ r / r.size
+
+        constraints = (
+            [{"type": "ineq", "fun": lambda d: b - A @ d, "jac": lambda d: -A}] if len(b) else []
+        )
+        res = minimize(
+            mean_square,
+            np.zeros(J.shape[1]),
+            jac=True,
+            method="SLSQP",
+            bounds=list(zip(lo, hi)),
+            constraints=constraints,
+        )
+        scale = current.cost / math.sqrt(max(j0 @ j0 / j0.size, 1e-300))
+        return res.x, scale * math.sqrt(max(mean_square(res.x)[0], 0.0))
+    res = linprog(
+        model.g,
+        A_ub=A if len(b) else None,
+        b_ub=b if len(b) else None,
+        bounds=list(zip(lo, hi)),
+        method="highs",
+    )
+    return (res.x, current.cost + model.g @ res.x) if res.status == 0 else None
+
+
+def restoration_step(model, lo, hi, A, b):
+    """A colliding path first: max s s.t. excess_k + C_k d ≥ s on the clearance rows
+    (the other rows as usual, within the trust region), until it keeps the margin;
+    the cost may rise on the way (steps are kept when they collide less)."""
+    rows = [m for m, (kind, *_) in enumerate(model.limits) if kind == "clearance"]
+    if not rows or not model.l0[rows[0]].size:
+        return None
+    C, excess = model.L[rows[0]], model.l0[rows[0]]
+    n = C.shape[1]
+    cost = np.zeros(n + 1)
+    cost[-1] = -1.0
+    A_ub = np.vstack(
+        [np.hstack([-C, np.ones((len(excess), 1))]), np.hstack([A, np.zeros((len(b), 1))])]
+    )
+    b_ub = np.concatenate([excess, b])
+    bounds = list(zip(lo, hi)) + [(None, CLEARANCE_BAND)]
+    res = linprog(cost, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
+    if res.status != 0:
+        return None
+    return res.x[:-1], None  # no cost prediction: an accepted step counts as good

@@ -1,0 +1,201 @@
+"""The trajectory builder linearised about one path: the exact directional derivatives of
+the samples (q, q̇, q̈, q⃛ on the cost grid) along changes of the via configurations or of
+the motion law, in forward mode.
+
+Once per base path (:class:`PathLinearisation`): the dense joint samples and the tool
+point's positional Jacobian there (robot/chain_kernel.py), the unit vectors of the
+dense steps, the re-spline's knots, slopes and coefficients, and the factorisation of
+its not-a-knot slope system. Per direction (:func:`tangent_kernels.column_tangents`):
+the knot shift by a cumulative sum of the step tangents, the linearised re-spline
+solved with that one factorisation, and the chain rule at the samples.
+
+Where it differs from a difference quotient, and why: a sample's piece is fixed at the
+base (its knot moves with the path, its σ does not), so the derivative is the one-sided
+limit on the base's piece. A sample within a difference step of a knot changes piece
+under the step, and there the third derivative jumps: a difference quotient across it
+is no derivative of anything (tests/test_jacobian.py skips those rows and says so).
+"""
+
+import math
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from drakerelax.errors import DrakeRelaxError
+from drakerelax.trajectory.builder import Resolution, _dense_layout, law_values
+
+
+def _position_jacobians(robot, Q):
+    """Tool points (N, 3) and their positional Jacobians ∂p/∂q (N, 3, nq)."""
+    Q = np.ascontiguousarray(Q, float)
+    p = np.empty((Q.shape[0], 3))
+    jac = np.empty((Q.shape[0], 3, Q.shape[1]))
+    if robot._chain is None:  # not a serial chain: the plant, point by point
+        from pydrake.multibody.tree import JacobianWrtVariable
+
+        plant, W = robot.plant, robot.plant.world_frame()
+        for i, q in enumerate(Q):
+            plant.SetPositions(robot.context, q)
+            p[i] = robot.tool_frame.CalcPoseInWorld(robot.context).translation()
+            jac[i] = plant.CalcJacobianTranslationalVelocity(
+                robot.context, JacobianWrtVariable.kQDot, robot.tool_frame, np.zeros(3), W, W
+            )
+        return p, jac
+    from drakerelax.robot import chain_kernel
+    from drakerelax.robot.chain import position_steps
+
+    steps = robot.__dict__.get("_position_steps")
+    if steps is None:
+        steps = robot._position_steps = position_steps(robot._chain)
+    chain_kernel.position_jacobians(*steps, Q, p, jac)
+    return p, jac
+
+
+class PathLinearisation:
+    """The builder's derivatives about the path through ``via_q`` under ``motion_law``.
+
+    Parameters
+    ----------
+    robot : Robot
+    via_q : ndarray, shape (n, nq)
+    motion_law : MotionLaw
+    t : ndarray, shape (N,)
+        The cost grid.
+    sample_rate_hz : float
+    resolution : Resolution, optional
+    """
+
+    def __init__(self, robot, via_q, motion_law, t, sample_rate_hz, resolution=None):
+        from drakerelax.trajectory import kernels
+
+        resolution = resolution or Resolution()
+        via_q = np.asarray(via_q, float)
+        n, nq = via_q.shape
+        duration = motion_law.duration
+        per_segment = max(2, math.ceil(sample_rate_hz * duration / (n - 1)))
+        per_segment *= resolution.arc_length
+        self.M = np.ascontiguousarray(_dense_layout(n, per_segment))
+        q_dense = self.M @ via_q
+        p, self.Jp = _position_jacobians(robot, q_dense)
+        steps = np.diff(p, axis=0)
+        norms = np.linalg.norm(steps, axis=1)
+        if not np.all(norms > 0):
+            raise DrakeRelaxError("path: the tool point stands still; no derivative")
+        self.e = np.ascontiguousarray(steps / norms[:, None])
+        arc = np.concatenate([[0.0], np.cumsum(norms)])
+        self.length = float(arc[-1])
+        self.sigma = arc / self.length
+        D = q_dense.shape[0]
+        knots = np.arange(0, D, resolution.respline)
+        if knots[-1] != D - 1:
+            knots = np.append(knots, D - 1)
+        self.knots = knots.astype(np.int64)
+        x = np.ascontiguousarray(self.sigma[knots])
+        x[-1] = 1.0
+        y = np.ascontiguousarray(q_dense[knots])
+        if x.size < 4:
+            raise DrakeRelaxError("path: too few re-spline knots for the linearisation")
+        c = np.empty((1, 4, x.size - 1, nq))
+        kernels.not_a_knot(x[None], y[None], c)
+        self.x, self.y, self.c = x, y, np.ascontiguousarray(c[0])
+        h = np.diff(x)[:, None]
+        c3, c2, c1 = self.c[0], self.c[1], self.c[2]
+        last = (3 * c3[-1] * h[-1] + 2 * c2[-1]) * h[-1] + c1[-1]
+        self.s = np.ascontiguousarray(np.vstack([c1, last]))
+        self.m = np.ascontiguousarray(np.diff(y, axis=0) / h)
+        m = x.size
+        self.factors = (np.empty(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m, np.bool_))
+        from drakerelax.trajectory import tangent_kernels
+
+        if not tangent_kernels.factor(x, *self.factors):
+            raise DrakeRelaxError("path: the re-spline's system is singular")
+        self.set_law(motion_law, t)
+
+    def set_law(self, motion_law, t):
+        """The samples' pieces and the law's values on the grid ``t``."""
+        self.t = t
+        self.law = law_values(motion_law, t)  # s, ṡ, ṡ², ṡ³, s̈, s⃛
+        sigma = np.clip(self.law[0], 0.0, 1.0)
+        self.piece = np.clip(np.searchsorted(self.x, sigma, "right") - 1, 0, self.x.size - 2)
+        self.h = sigma - self.x[self.piece]
+
+    def via_tangents(self, via, dq, rows):
+        """Jerk tangents (K, N, nq) and the tangents of ``rows`` (K, R) along K directions,
+        direction k moving via configuration ``via[k]`` by ``dq[k]`` (nq,).
+
+        ``rows`` (R, 3) holds (sample, joint, order) with order 0, 1, 2 for q, q̇, q̈."""
+        from drakerelax.trajectory import tangent_kernels
+
+        via = np.ascontiguousarray(via, np.int64)
+        dq = np.ascontiguousarray(dq, float)
+        K, N, nq = via.size, self.t.size, self.y.shape[1]
+        jerk = np.empty((K, N, nq))
+        out = np.empty((K, len(rows)))
+        rows = np.ascontiguousarray(np.reshape(rows, (-1, 3)), np.int64)
+        tangent_kernels.column_tangents(
+            self.M,
+            via,
+            dq,
+            self.Jp,
+            self.e,
+            self.sigma,
+            self.length,
+            self.knots,
+            self.x,
+            self.y,
+            self.s,
+            self.m,
+            self.c,
+            self.factors,
+            self.piece,
+            self.h,
+            self.law[1:],
+            rows,
+            jerk,
+            out,
+        )
+        return jerk, out
+
+    def path_derivatives(self):
+        """Q', Q'', Q''' of the re-spline at the samples, each (N, nq)."""
+        c3, c2, c1 = (self.c[k][self.piece] for k in range(3))
+        h = self.h[:, None]
+        return (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2, 6 * c3
+
+    def law_tangents(self, dlaw, rows):
+        """Tangents of the jerk (K, N, nq) and of ``rows`` (K, R) along K changes of the
+        law, each given as (δs, δṡ, δs̈, δs⃛) on the grid, shape (K, 4, N); the path is
+        fixed (the samples move along it)."""
+        Q1, Q2, Q3 = self.path_derivatives()
+        _, sd, sd2, _, sdd, sddd = self.law
+        ds, dsd, dsdd, dsddd = (dlaw[:, k, :, None] for k in range(4))
+        sd, sd2, sdd, sddd = sd[:, None], sd2[:, None], sdd[:, None], sddd[:, None]
+        # q⃛ = Q''' ṡ³ + 3 Q'' ṡ s̈ + Q' s⃛ with Q'''' = 0 on a piece.
+        jerk = (
+            3 * Q3 * sd2 * dsd
+            + 3 * Q3 * ds * sd * sdd
+            + 3 * Q2 * (dsd * sdd + sd * dsdd)
+            + Q2 * ds * sddd
+            + Q1 * dsddd
+        )
+        rows = np.reshape(rows, (-1, 3)).astype(int)
+        n, j, order = rows[:, 0], rows[:, 1], rows[:, 2]
+        q_t = Q1[n, j] * ds[:, n, 0]
+        qd_t = Q2[n, j] * ds[:, n, 0] * sd[n, 0] + Q1[n, j] * dsd[:, n, 0]
+        qdd_t = (
+            Q3[n, j] * ds[:, n, 0] * sd2[n, 0]
+            + 2 * Q2[n, j] * sd[n, 0] * dsd[:, n, 0]
+            + Q2[n, j] * ds[:, n, 0] * sdd[n, 0]
+            + Q1[n, j] * dsdd[:, n, 0]
+        )
+        out = np.where(order == 0, q_t, np.where(order == 1, qd_t, qdd_t))
+        return jerk, out
+
+
+def node_law_tangents(law, t):
+    """(δs, δṡ, δs̈, δs⃛) on the grid ``t`` per interior node value of a ``nodes`` law,
+    shape (nodes - 2, 4, N): the law's clamped spline is linear in its values."""
+    basis = np.eye(law.values.size)[:, 1:-1]
+    spline = CubicSpline(law.times, basis, bc_type=((1, 0.0), (1, 0.0)), axis=0)
+    tc = np.clip(t, 0.0, law.duration)
+    return np.stack([spline(tc, k) for k in range(4)], axis=1).transpose(2, 1, 0)
