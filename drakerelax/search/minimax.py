@@ -68,6 +68,7 @@ from drakerelax.search.minimax_lp import (
 )
 from drakerelax.search.parameter_sets import StepSpace
 
+
 class _Minimax:
     """One SLP run; see the module docstring."""
 

@@ -133,8 +133,8 @@ def column_tangents(
                 p1 += Jp[i, 1, j] * v
                 p2 += Jp[i, 2, j] * v
             if i > 0:
-                step = e[i - 1, 0] * (p0 - px0) + e[i - 1, 1] * (p1 - px1) + e[i - 1, 2] * (p2 - px2)
-                darc[i] = darc[i - 1] + step
+                step = e[i - 1, 0] * (p0 - px0) + e[i - 1, 1] * (p1 - px1)
+                darc[i] = darc[i - 1] + step + e[i - 1, 2] * (p2 - px2)
             px0, px1, px2 = p0, p1, p2
         dlength = darc[D - 1]
         for a in range(mk):
@@ -152,7 +152,8 @@ def column_tangents(
             for j in range(nq):
                 alpha = 3 * m[a, j] - 2 * s[a, j] - s[a + 1, j]
                 beta = 3 * m[a - 1, j] - s[a - 1, j] - 2 * s[a, j]
-                ds[a, j] = dh[a - 1] * alpha + dh[a] * beta + 3 * (h1 * dm[a - 1, j] + h0 * dm[a, j])
+                chords = 3 * (h1 * dm[a - 1, j] + h0 * dm[a, j])
+                ds[a, j] = dh[a - 1] * alpha + dh[a] * beta + chords
         h0, h1 = x[1] - x[0], x[2] - x[1]
         D0, dD0 = h0 + h1, dh[0] + dh[1]
         b = mk - 1
