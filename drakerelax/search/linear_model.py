@@ -92,6 +92,9 @@ class Model:
     def __init__(self, limits, j0, l0, J, L, g, frozen):
         self.limits, self.j0, self.l0, self.J, self.L, self.g = limits, j0, l0, J, L, g
         self.frozen = frozen
+        #: (values (E,), Jacobian (E, n)) of jerk samples on the piece across a via-point
+        #: knot (trajectory.tangents.PathLinearisation.across_via_knots), or None.
+        self.across = None
 
 
 def analytic_model(evaluator, space, law, base, limit_fraction):
@@ -135,15 +138,16 @@ def analytic_model(evaluator, space, law, base, limit_fraction):
             via.append(i)
             dq.append(tangents[m] * span)
             columns.append(k)
+    other, across = linear.across_via_knots()
     JT = np.zeros((space.n, j0.size))
-    R = np.zeros((space.n, len(rows)))
+    R = np.zeros((space.n, len(rows) + len(other)))
     if columns:
-        jerk, out = linear.via_tangents(np.array(via), np.array(dq), rows)
+        jerk, out = linear.via_tangents(np.array(via), np.array(dq), rows, other)
         JT[columns] = jerk.reshape(len(columns), -1)
         R[columns] = out
     if space.n_law:
         dlaw = node_law_tangents(law, base.samples.t) * space.spacing
-        jerk, out = linear.law_tangents(dlaw, rows)
+        jerk, out = linear.law_tangents(dlaw, rows, other)
         JT[space.n_path :] = jerk.reshape(space.n_law, -1)
         R[space.n_path :] = out
     L, first = [], 0
@@ -153,7 +157,9 @@ def analytic_model(evaluator, space, law, base, limit_fraction):
         L.append(R[:, first : first + flat.size].T.copy())
         first += flat.size
     evaluator.jacobians += 1
-    return Model(limits, j0, l0, JT.T, L, None, frozen)
+    model = Model(limits, j0, l0, JT.T, L, None, frozen)
+    model.across = (across, R[:, first:].T.copy())
+    return model
 
 
 def finite_difference_model(search, base):

@@ -31,10 +31,12 @@ acceptance test always uses the true cost, so a model that misleads costs reject
 steps, never a wrong answer. The trust-region floor (1e-4) and the gain floor (0.1 %
 over 6 iterations) stop the search. Before it stops on a collapsed trust region, it
 re-linearises (``recoveries``, default 2) from the initial trust region and a fresh
-set of LP rows. With finite differences the FD step is divided by 4 each time (a
-second, different linearisation often finds a way on); with exact derivatives the
-linearisation at the same point is the same, so a recovery only restarts the trust
-region (a larger box reaches another active set of the max).
+set of LP rows, by forward differences with the FD step divided by 4 each time. With
+exact derivatives too: they cannot see what stalls the search there -- the jerk of a
+sample jumps where a re-spline knot at a via-point passes it, and the exact derivative
+is that of one side -- while a difference over a larger step sees past such jumps and
+small kinks. Each recovery's differenced linearisation is used until a step is kept;
+the next one is exact again.
 
 Forward differences were inaccurate (median relative error 3e-3 on the LP's rows at
 the start, up to 121 next to a knot) and made the result depend on round-off: a change
@@ -81,6 +83,7 @@ class _Minimax:
         self.lp = EpigraphLP(settings, nq)
         self.fd_step = settings.fd_step
         self.analytic = settings.jacobian == "analytic" and self._analytic_applies(run)
+        self.differenced = False  # a recovery's finite-difference linearisation is due
 
     def _analytic_applies(self, run):
         """Whether the exact Jacobian covers this problem; a note says why not."""
@@ -116,6 +119,11 @@ class _Minimax:
 
     def jacobian(self, base):
         """The linearisation at ``base`` (:mod:`drakerelax.search.linear_model`)."""
+        if self.differenced:
+            self.differenced = False
+            model = finite_difference_model(self, base)
+            self.fd_step *= self.settings.recovery_fd_factor
+            return model
         if self.analytic:
             self.spend(JACOBIAN_EVALUATIONS)
             try:
@@ -178,27 +186,33 @@ class _Minimax:
             else:
                 delta *= settings.shrink  # the same Jacobian, a smaller box
             run.end_iteration()
-            if delta < settings.trust_region_min:
+            w, history = settings.gain_window, run.history
+            colliding = current.clearance is not None and current.clearance.min() < 0
+            if colliding:
+                window_start = len(history)  # restoring clearance: the cost may rise
+            stalled = (
+                not colliding
+                and len(history) - window_start > w
+                and history[-1 - w] - history[-1] < settings.gain_floor * history[-1 - w]
+            )
+            if stalled and not (self.analytic and recoveries):
+                raise Stop(StopReason.CONVERGED)
+            if delta < settings.trust_region_min or stalled:
+                # (exact derivatives stall on the jumps a difference sees past: a stall
+                # is a collapse then)
                 if recoveries == 0:
                     raise Stop(StopReason.TRUST_REGION)
                 # Collapsed on one linearisation: from the initial trust region again,
                 # with another linearisation when differenced (a larger FD step sees
                 # past sample noise and small kinks); an exact one is the same.
                 recoveries -= 1
-                if not self.analytic:
+                if self.analytic:
+                    self.differenced = True  # the next linearisation only
+                else:
                     self.fd_step *= settings.recovery_fd_factor
-                    model = None
-                delta = settings.trust_region
+                model, delta = None, settings.trust_region
                 self.lp.reset()
                 window_start = len(run.history)
-            w, history = settings.gain_window, run.history
-            colliding = current.clearance is not None and current.clearance.min() < 0
-            if colliding:
-                window_start = len(history)  # restoring clearance: the cost may rise
-            elif len(history) - window_start > w and history[-1 - w] - history[-1] < (
-                settings.gain_floor * history[-1 - w]
-            ):
-                raise Stop(StopReason.CONVERGED)
         raise Stop(StopReason.ITERATIONS)
 
 

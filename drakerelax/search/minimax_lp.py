@@ -86,7 +86,11 @@ class EpigraphLP:
         self._lp = (model, A, b, lp, in_lp)
         # Only the rows near binding seed the next linearisation's LP, so it stays small.
         self.rows = in_lp[model_signed[in_lp] >= (1 - settings.active_fraction) * t]
-        return d, float(np.max(np.abs(linear)))
+        predicted = float(np.max(np.abs(linear)))
+        if model.across is not None and len(model.across[0]):
+            v, G = model.across
+            predicted = max(predicted, float(np.max(np.abs(v + G @ d))))
+        return d, predicted
 
     def _lp_for(self, model, lo, hi, A, b):
         """The kept LP and its jerk rows when ``model`` and the fixed rows are the last
@@ -102,6 +106,13 @@ class EpigraphLP:
         cost[-1] = 1.0
         lp = WarmLP(cost, bounds_lo, bounds_hi)
         lp.add_rows(np.hstack([A, np.zeros((len(b), 1))]), b)
+        if model.across is not None and len(model.across[0]):
+            v, G = model.across
+            minus_t = -np.ones((len(v), 1))
+            lp.add_rows(
+                np.vstack([np.hstack([G, minus_t]), np.hstack([-G, minus_t])]),
+                np.concatenate([-v, v]),
+            )
         return lp, np.zeros(0, int)
 
 

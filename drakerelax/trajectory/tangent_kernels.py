@@ -71,7 +71,27 @@ def solve(d, du, du2, fact, swap, r):
 
 @njit(cache=True, error_model="numpy")
 def column_tangents(
-    M, via, dq, Jp, e, sigma, length, knots, x, y, s, m, c, factors, piece, h, law, rows, jerk, out
+    M,
+    via,
+    dq,
+    Jp,
+    e,
+    sigma,
+    length,
+    knots,
+    x,
+    y,
+    s,
+    m,
+    c,
+    factors,
+    piece,
+    h,
+    law,
+    rows,
+    rows_h,
+    jerk,
+    out,
 ):
     """The tangents of the samples along K directions of the via configurations.
 
@@ -100,8 +120,10 @@ def column_tangents(
         Each sample's piece and its offset σ - x[piece].
     law : tuple of ndarray (N,)
         ṡ, ṡ², ṡ³, s̈, s⃛ on the grid.
-    rows : ndarray of int, shape (R, 3)
-        Extra rows (sample, joint, order 0/1/2 for q, q̇, q̈) whose tangents go in ``out``.
+    rows : ndarray of int, shape (R, 4)
+        Extra rows (sample, joint, order 0/1/2/3 for q, q̇, q̈, q⃛, piece) whose tangents
+        go in ``out``, each on the piece given (the sample's own, or a neighbour's);
+        ``rows_h`` (R,) the sample's offset on that piece.
     jerk : ndarray, shape (K, N, nq)
         Filled with the jerk tangents.
     out : ndarray, shape (K, R)
@@ -200,9 +222,8 @@ def column_tangents(
                 dQ2 = 6.0 * e3 * hn + 2.0 * e2 + 6.0 * c3 * dhn
                 jerk[k, n, j] = 6.0 * e3 * sd3[n] + 3.0 * dQ2 * sd[n] * sdd[n] + dQ1 * sddd[n]
         for r in range(rows.shape[0]):
-            n, j, order = rows[r, 0], rows[r, 1], rows[r, 2]
-            a = piece[n]
-            hn = h[n]
+            n, j, order, a = rows[r, 0], rows[r, 1], rows[r, 2], rows[r, 3]
+            hn = rows_h[r]
             dhn = -dx[a]
             c3, c2, c1 = c[0, a, j], c[1, a, j], c[2, a, j]
             e3, e2, e1 = dc[0, a, j], dc[1, a, j], dc[2, a, j]
@@ -213,6 +234,9 @@ def column_tangents(
                 out[k, r] = ((e3 * hn + e2) * hn + e1) * hn + dqd[knots[a], j] + Q1 * dhn
             elif order == 1:
                 out[k, r] = dQ1 * sd[n]
+            elif order == 3:
+                dQ2 = 6.0 * e3 * hn + 2.0 * e2 + 6.0 * c3 * dhn
+                out[k, r] = 6.0 * e3 * sd3[n] + 3.0 * dQ2 * sd[n] * sdd[n] + dQ1 * sddd[n]
             else:
                 dQ2 = 6.0 * e3 * hn + 2.0 * e2 + 6.0 * c3 * dhn
                 out[k, r] = dQ2 * sd2[n] + dQ1 * sdd[n]

@@ -90,6 +90,8 @@ class PathLinearisation:
         if knots[-1] != D - 1:
             knots = np.append(knots, D - 1)
         self.knots = knots.astype(np.int64)
+        #: The knot of each via-point (all are dense points, and knots when respline is 1).
+        self.via_knots = np.searchsorted(knots, np.arange(n) * per_segment)
         x = np.ascontiguousarray(self.sigma[knots])
         x[-1] = 1.0
         y = np.ascontiguousarray(q_dense[knots])
@@ -119,19 +121,25 @@ class PathLinearisation:
         self.piece = np.clip(np.searchsorted(self.x, sigma, "right") - 1, 0, self.x.size - 2)
         self.h = sigma - self.x[self.piece]
 
-    def via_tangents(self, via, dq, rows):
+    def via_tangents(self, via, dq, rows, other=None):
         """Jerk tangents (K, N, nq) and the tangents of ``rows`` (K, R) along K directions,
         direction k moving via configuration ``via[k]`` by ``dq[k]`` (nq,).
 
-        ``rows`` (R, 3) holds (sample, joint, order) with order 0, 1, 2 for q, q̇, q̈."""
+        ``rows`` (R, 3) holds (sample, joint, order) with order 0, 1, 2 for q, q̇, q̈;
+        ``other`` (E, 4) rows on another piece (:meth:`across_via_knots`), after them."""
         from drakerelax.trajectory import tangent_kernels
 
         via = np.ascontiguousarray(via, np.int64)
         dq = np.ascontiguousarray(dq, float)
         K, N, nq = via.size, self.t.size, self.y.shape[1]
         jerk = np.empty((K, N, nq))
+        rows = np.reshape(np.asarray(rows, np.int64), (-1, 3))
+        rows = np.column_stack([rows, self.piece[rows[:, 0]]])
+        if other is not None:
+            rows = np.vstack([rows, other])
+        rows = np.ascontiguousarray(rows, np.int64)
+        rows_h = np.clip(self.law[0][rows[:, 0]], 0.0, 1.0) - self.x[rows[:, 3]]
         out = np.empty((K, len(rows)))
-        rows = np.ascontiguousarray(np.reshape(rows, (-1, 3)), np.int64)
         tangent_kernels.column_tangents(
             self.M,
             via,
@@ -151,10 +159,34 @@ class PathLinearisation:
             self.h,
             self.law[1:],
             rows,
+            rows_h,
             jerk,
             out,
         )
         return jerk, out
+
+    def across_via_knots(self):
+        """The jerk of the samples next to an interior via-point's knot, on the piece
+        across that knot: (rows (E, 4) as :meth:`via_tangents` takes them, values (E,)).
+
+        The path's third derivative jumps at the via-points (the joint spline is only
+        C2), so a sample there takes one side's jerk or the other's as the knot moves
+        past it, and the exact derivative is that of its side only; the LP bounds both."""
+        nq = self.y.shape[1]
+        _, sd, _, sd3, sdd, sddd = self.law
+        rows = []
+        for a in self.via_knots[1:-1]:
+            for own, across in ((a - 1, a), (a, a - 1)):
+                for n in np.flatnonzero(self.piece == own):
+                    rows += [(n, j, 3, across) for j in range(nq)]
+        if not rows:
+            return np.zeros((0, 4), np.int64), np.zeros(0)
+        rows = np.array(rows, np.int64)
+        n, j, p = rows[:, 0], rows[:, 1], rows[:, 3]
+        h = np.clip(self.law[0][n], 0.0, 1.0) - self.x[p]
+        c3, c2, c1 = self.c[0][p, j], self.c[1][p, j], self.c[2][p, j]
+        Q1, Q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
+        return rows, 6 * c3 * sd3[n] + 3 * Q2 * sd[n] * sdd[n] + Q1 * sddd[n]
 
     def path_derivatives(self):
         """Q', Q'', Q''' of the re-spline at the samples, each (N, nq)."""
@@ -162,33 +194,40 @@ class PathLinearisation:
         h = self.h[:, None]
         return (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2, 6 * c3
 
-    def law_tangents(self, dlaw, rows):
+    def law_tangents(self, dlaw, rows, other=None):
         """Tangents of the jerk (K, N, nq) and of ``rows`` (K, R) along K changes of the
         law, each given as (δs, δṡ, δs̈, δs⃛) on the grid, shape (K, 4, N); the path is
-        fixed (the samples move along it)."""
+        fixed (the samples move along it). ``other`` as for :meth:`via_tangents`."""
         Q1, Q2, Q3 = self.path_derivatives()
         _, sd, sd2, _, sdd, sddd = self.law
         ds, dsd, dsdd, dsddd = (dlaw[:, k, :, None] for k in range(4))
-        sd, sd2, sdd, sddd = sd[:, None], sd2[:, None], sdd[:, None], sddd[:, None]
-        # q⃛ = Q''' ṡ³ + 3 Q'' ṡ s̈ + Q' s⃛ with Q'''' = 0 on a piece.
+        # The jerk's chain rule differentiated (the fourth path derivative is 0 on a piece).
         jerk = (
-            3 * Q3 * sd2 * dsd
-            + 3 * Q3 * ds * sd * sdd
-            + 3 * Q2 * (dsd * sdd + sd * dsdd)
-            + Q2 * ds * sddd
+            3 * Q3 * (sd2 * dsd + ds * (sd * sdd)[:, None])
+            + 3 * Q2 * (dsd * sdd[:, None] + sd[:, None] * dsdd)
+            + Q2 * ds * sddd[:, None]
             + Q1 * dsddd
         )
-        rows = np.reshape(rows, (-1, 3)).astype(int)
-        n, j, order = rows[:, 0], rows[:, 1], rows[:, 2]
-        q_t = Q1[n, j] * ds[:, n, 0]
-        qd_t = Q2[n, j] * ds[:, n, 0] * sd[n, 0] + Q1[n, j] * dsd[:, n, 0]
-        qdd_t = (
-            Q3[n, j] * ds[:, n, 0] * sd2[n, 0]
-            + 2 * Q2[n, j] * sd[n, 0] * dsd[:, n, 0]
-            + Q2[n, j] * ds[:, n, 0] * sdd[n, 0]
-            + Q1[n, j] * dsdd[:, n, 0]
-        )
-        out = np.where(order == 0, q_t, np.where(order == 1, qd_t, qdd_t))
+        rows = np.reshape(np.asarray(rows, int), (-1, 3))
+        rows = np.column_stack([rows, self.piece[rows[:, 0]]])
+        if other is not None:
+            rows = np.vstack([rows, other])
+        n, j, order, p = rows.T
+        h = np.clip(self.law[0][n], 0.0, 1.0) - self.x[p]
+        c3, c2, c1 = self.c[0][p, j], self.c[1][p, j], self.c[2][p, j]
+        q1, q2, q3 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2, 6 * c3
+        ds, dsd, dsdd, dsddd = (dlaw[:, k, n] for k in range(4))
+        sd, sd2, sdd, sddd = sd[n], sd2[n], sdd[n], sddd[n]
+        by_order = [
+            q1 * ds,
+            q2 * ds * sd + q1 * dsd,
+            q3 * ds * sd2 + 2 * q2 * sd * dsd + q2 * ds * sdd + q1 * dsdd,
+            3 * q3 * (sd2 * dsd + ds * sd * sdd)
+            + 3 * q2 * (dsd * sdd + sd * dsdd)
+            + q2 * ds * sddd
+            + q1 * dsddd,
+        ]
+        out = np.choose(order, by_order) if len(order) else np.zeros((len(dlaw), 0))
         return jerk, out
 
 
