@@ -9,7 +9,7 @@ import math
 import numpy as np
 from scipy.optimize import linprog, minimize
 
-from drakerelax.costs import rms_joint_jerk
+from drakerelax.evaluation.costs import rms_joint_jerk
 from drakerelax.search.linear_model import CLEARANCE_BAND, peaks
 from drakerelax.search.warm_lp import WarmLP
 

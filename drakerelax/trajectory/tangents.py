@@ -202,10 +202,11 @@ class PathLinearisation:
         _, sd, sd2, _, sdd, sddd = self.law
         ds, dsd, dsdd, dsddd = (dlaw[:, k, :, None] for k in range(4))
         # The jerk's chain rule differentiated (the fourth path derivative is 0 on a piece).
+        c1, c2, c11, c3 = sd[:, None], sd2[:, None], sdd[:, None], sddd[:, None]
         jerk = (
-            3 * Q3 * (sd2 * dsd + ds * (sd * sdd)[:, None])
-            + 3 * Q2 * (dsd * sdd[:, None] + sd[:, None] * dsdd)
-            + Q2 * ds * sddd[:, None]
+            3 * Q3 * (c2 * dsd + ds * c1 * c11)
+            + 3 * Q2 * (dsd * c11 + c1 * dsdd)
+            + Q2 * ds * c3
             + Q1 * dsddd
         )
         rows = np.reshape(np.asarray(rows, int), (-1, 3))
@@ -235,6 +236,7 @@ def node_law_tangents(law, t):
     """(δs, δṡ, δs̈, δs⃛) on the grid ``t`` per interior node value of a ``nodes`` law,
     shape (nodes - 2, 4, N): the law's clamped spline is linear in its values."""
     basis = np.eye(law.values.size)[:, 1:-1]
-    spline = CubicSpline(law.times, basis, bc_type=((1, 0.0), (1, 0.0)), axis=0)
+    rest = np.zeros(basis.shape[1])
+    spline = CubicSpline(law.times, basis, bc_type=((1, rest), (1, rest)), axis=0)
     tc = np.clip(t, 0.0, law.duration)
     return np.stack([spline(tc, k) for k in range(4)], axis=1).transpose(2, 1, 0)
