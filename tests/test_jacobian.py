@@ -9,7 +9,8 @@ jumps there (at a via-point it jumps by a lot: the joint spline is only C²), so
 difference quotient measures the jump over 2h, not a derivative. Those rows are found
 from the two evaluations' own knots and skipped; of everything else 99 % of the jerk
 rows and of each kind of limit row must agree to 1e-4 of the column's largest entry, and every
-row to 1e-3 (the difference quotient's own O(h²) error on the fastest-changing rows). The step is 1e-4 of a range: below it the jerk's round-off
+row to 1e-3 (the difference quotient's own O(h²) error on the fastest-changing rows).
+The step is 1e-4 of a range: below it the jerk's round-off
 (a third derivative over knots ~1/1,500 apart) dominates the quotient.
 """
 
@@ -142,7 +143,7 @@ def test_ik_tangent_is_first_order_exact(which):
         dq = ik_tangents(robot, volume, base.u[i], base.q[i], free)
         assert dq is not None
 
-        def miss(q, u):
+        def miss(q, u, volume=volume):
             """The pose error (translation, rotation matrix) of q against pose(u)."""
             X, X_target = robot.tool_pose(q), volume.pose(u)
             return np.concatenate(
