@@ -1,0 +1,146 @@
+"""Issue 22's figures: the exact Jacobian against finite differences, and minimax with it.
+
+Every time is a ratio to the reference Drake IK solve timed in the same run
+(bench_pipeline.reference_solver, sandwiched around the measurement):
+
+* the full Jacobian of case A, analytic and finite-difference, in evaluations' time
+  (one evaluation = one via-point changed, as a search makes them);
+* case A minimax as a whole ``drakerelax optimize`` process, in reference solves;
+* minimax's cost and counts on A, B, C, P and the UR5e seam (in-process);
+* five runs of case A, each with one input changed by 1e-9 relative.
+
+Run: ``PYTHONPATH=. python benchmarks/bench_jacobian.py [--quick]``.
+"""
+
+import argparse
+import dataclasses
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
+from bench_pipeline import median_ms, reference_solver, sandwiched_ms  # noqa: E402
+
+import drakerelax as dr  # noqa: E402
+from drakerelax.scenario import MinimaxSettings  # noqa: E402
+from drakerelax.search.core import Run  # noqa: E402
+from drakerelax.search.minimax import _Minimax  # noqa: E402
+from drakerelax.search.parameter_sets import StepSpace  # noqa: E402
+
+
+def with_jacobian(scenario, jacobian):
+    settings = scenario.optimizer.minimax or MinimaxSettings()
+    scenario.optimizer.minimax = dataclasses.replace(settings, jacobian=jacobian)
+    return scenario
+
+
+def process_ms(name):
+    cli = Path(sys.executable).with_name("drakerelax")
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        subprocess.run(
+            [cli, "optimize", name, "--method", "minimax", "--quiet", "--out", out],
+            check=True,
+            capture_output=True,
+        )
+        return (time.perf_counter() - t0) * 1e3
+
+
+def perturbed(change):
+    """Case A with one input changed by 1e-9 relative (the YAML values themselves)."""
+    scenario = dr.load_scenario(dr.bundled_scenario("carm_case_a"))
+    if change == "cone angle":
+        v = scenario.volumes[3]
+        v.angle_tolerance *= 1 + 1e-9
+        v.lower[1:3], v.upper[1:3] = -v.angle_tolerance, v.angle_tolerance
+    elif change == "isocenter":
+        for v in scenario.volumes:
+            v.apex = v.apex * (1 + 1e-9)
+    elif change == "duration":
+        law = scenario.motion_law
+        scenario.motion_law = type(law)(
+            law.duration * (1 + 1e-9), law.accel_fraction, law.values.size
+        )
+    return scenario
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--quick", action="store_true", help="case A only")
+    args = parser.parse_args()
+    sc = dr.load_scenario(dr.bundled_scenario("carm_case_a"))
+    ev = dr.Evaluator.of(sc)
+    base = ev.initial()
+
+    def one(k):
+        u = [x.copy() for x in base.u]
+        u[k % len(u)][1] += 0.01 if (k // len(u)) % 2 == 0 else -0.01
+        ev.evaluate(u, base=base)
+
+    reference = reference_solver(sc, base)
+    median_ms(one, 42)
+    median_ms(reference, 42)
+    one_ms, ref = sandwiched_ms(one, reference)
+    print(f"reference solve {ref:.3f} ms; one evaluation {one_ms:.3f} ms = {one_ms / ref:.2f} ref")
+    for jacobian in ("analytic", "finite_difference"):
+        settings = MinimaxSettings(jacobian=jacobian)
+        search = _Minimax(ev, Run(base), settings, StepSpace(ev.volumes), None)
+        search.jacobian(base)
+        ms = median_ms(lambda k, s=search: s.jacobian(base), 7 if jacobian != "analytic" else 21)
+        print(
+            f"case A full Jacobian, {jacobian}: {ms:.1f} ms = {ms / one_ms:.1f} evaluations"
+            f" = {ms / ref:.1f} ref (target analytic <= 8 evaluations)"
+        )
+    ms = process_ms("carm_case_a")
+    print(f"case A minimax, whole process: {ms:.0f} ms = {ms / ref:.0f} ref (target <= 3,500)")
+    names = (
+        ["carm_case_a"]
+        if args.quick
+        else ["carm_case_a", "carm_case_b", "carm_case_c", "carm_patient", "seam"]
+    )
+    for name in names:
+        if name == "seam":
+            from test_jacobian import seam
+
+            evaluator = seam(12)
+            t0 = time.perf_counter()
+            from drakerelax.search.minimax import minimax
+
+            best, history = minimax(evaluator, evaluator.initial())
+            ms = (time.perf_counter() - t0) * 1e3
+            print(
+                f"seam (UR5e, 12 pose balls, Drake IK): {history[0]:.4g} -> {best.cost:.4g}"
+                f" in {evaluator.evaluations} evaluations + {evaluator.jacobians} Jacobians,"
+                f" {ms:.0f} ms = {ms / ref:.0f} ref"
+            )
+            continue
+        scenario = dr.load_scenario(dr.bundled_scenario(name))
+        t0 = time.perf_counter()
+        result = dr.optimize(scenario, "minimax")
+        ms = (time.perf_counter() - t0) * 1e3
+        print(
+            f"{name}: {result.initial_cost:.4g} -> {result.cost:.4g} in {result.evaluations}"
+            f" evaluations + {result.jacobians} Jacobians, {result.iterations} iterations,"
+            f" {ms:.0f} ms = {ms / ref:.0f} ref; {result.stopped_by.value}; {result.notes}"
+        )
+    costs = []
+    for change in ("none", "cone angle", "isocenter", "duration", "cone angle"):
+        scenario = perturbed(change)
+        if len(costs) == 4:
+            scenario.volumes[10].angle_tolerance *= 1 - 2e-9  # another cone
+        result = dr.optimize(scenario, "minimax")
+        costs.append(result.cost)
+        print(f"  case A, {change} changed by 1e-9: {result.cost:.5f}")
+    spread = (max(costs) - min(costs)) / min(costs)
+    print(f"five runs of case A: spread {100 * spread:.2f} % (target <= 2 %)")
+    print(f"(median of the five {statistics.median(costs):.4f}; {np.round(costs, 4).tolist()})")
+
+
+if __name__ == "__main__":
+    main()
