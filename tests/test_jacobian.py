@@ -215,3 +215,37 @@ def test_law_columns_jointly_match_central_differences():
     worst, skipped, _ = compare(evaluator, space, law, base, columns)
     assert np.all(worst < TOL), worst
     assert np.all(skipped < 0.05), skipped
+
+
+def test_pose_velocities_match_differences_of_the_pose_maps():
+    """The cone's and the pose ball's closed forms against central differences of
+    ``volume.pose`` itself (with roll freedom on both)."""
+    from drakerelax.robot.ik_tangents import pose_velocities, pose_velocity
+
+    volumes = [
+        dr.TruncatedCone([1.4, 0, 1.0], [1.4, 0, 0.25], 0.02, 6),
+        dr.TruncatedCone([1.0, 0.2, 1.0], [1.1, 0.1, 0.2], 0.02, 8, roll_tolerance_deg=10),
+        dr.PoseBall([0.3, 0.1, 0.5], [10, 20, 30], 0.01, 10, 180),
+        dr.PoseBall([0.3, 0.1, 0.5], [-40, 5, 90], 0.01, 15, 20),
+    ]
+    rng = np.random.default_rng(2)
+    for volume in volumes:
+        for _ in range(3):
+            u = volume.project(0.7 * rng.uniform(volume.lower, volume.upper))
+            every = list(range(volume.num_parameters))
+            expected = np.array([pose_velocity(volume, u, j) for j in every])
+            np.testing.assert_allclose(pose_velocities(volume, u, every), expected, atol=1e-8)
+
+
+def test_stacked_ik_tangents_are_the_one_by_one_ones():
+    from drakerelax.robot.ik_tangents import ik_tangents, ik_tangents_many
+
+    evaluator = scenario_evaluator("carm_case_a")
+    base = evaluator.initial()
+    volumes = evaluator.volumes
+    coords = [[0, 1, 2]] * len(volumes)
+    rng = np.random.default_rng(4)
+    us = [v.project(0.5 * rng.uniform(v.lower, v.upper)) for v in volumes]
+    many = ik_tangents_many(evaluator.robot, volumes, us, base.q, coords)
+    for v, u, q, c, dq in zip(volumes, us, base.q, coords, many):
+        np.testing.assert_allclose(dq, ik_tangents(evaluator.robot, v, u, q, c), atol=1e-9)

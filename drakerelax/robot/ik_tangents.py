@@ -9,13 +9,18 @@ pose map along u. For a six-joint arm J is square; near a singularity it is
 ill-conditioned and dq/du is not a usable derivative (the IK may also switch branch
 under a finite step): :func:`ik_tangents` then says so instead of returning it.
 
-The pose map's own derivative is taken by central differences of ``volume.pose`` (a
-closed-form map, no IK: the step 1e-6 leaves an error near 1e-10 of its scale), so every
-volume type -- truncated cone, pose ball, fixed pose, and any added later -- has one.
+The pose map's own derivative is in closed form for the truncated cone and the pose
+ball (:func:`pose_velocities`: the rotation vectors' left Jacobian, and the angular
+velocity of the cone's zero-roll frame as its approach axis turns); any other volume type
+gets central differences of ``volume.pose`` (a closed-form map, no IK: the step 1e-6
+leaves an error near 1e-10 of its scale). tests/test_jacobian.py checks the closed forms
+against those differences.
 """
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
+
+from drakerelax.volumes.geometry import cross3
 
 #: A tool Jacobian whose condition number exceeds this is treated as singular.
 SINGULAR_CONDITION = 1e8
@@ -36,6 +41,70 @@ def pose_velocity(volume, u, j, step=POSE_STEP):
     omega = 0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]])
     v = (X_p.translation() - X_m.translation()) / (2 * step)
     return np.concatenate([omega, v])
+
+
+def _left_jacobian(w):
+    """J_l(w): the world angular velocity of exp([w]×) per dw."""
+    theta = float(np.linalg.norm(w))
+    K = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    if theta < 1e-8:
+        return np.eye(3) + 0.5 * K
+    return (
+        np.eye(3)
+        + (1 - np.cos(theta)) / theta**2 * K
+        + (theta - np.sin(theta)) / theta**3 * (K @ K)
+    )
+
+
+def _cone_velocities(cone, u):
+    """(ω, v) per parameter of a truncated cone (dr, tilt_x, tilt_y[, roll])."""
+    w = u[1] * cone._e1 + u[2] * cone._e2
+    d = cone.pose(u).translation() - cone.apex
+    distance = np.linalg.norm(d)
+    d = d / distance
+    z = -d
+    h = cone.x_hint
+    x_raw = h - np.dot(h, z) * z
+    x = x_raw / np.linalg.norm(x_raw)
+    y = cross3(z, x)
+    out = [np.concatenate([np.zeros(3), d])]
+    Jl = _left_jacobian(w)
+    for e in (cone._e1, cone._e2):
+        dd = cross3(Jl @ e, d)
+        dz = -dd
+        dx_raw = -np.dot(h, dz) * z - np.dot(h, z) * dz
+        dx = (dx_raw - x * np.dot(x, dx_raw)) / np.linalg.norm(x_raw)
+        dy = cross3(dz, x) + cross3(z, dx)
+        omega = x * np.dot(dy, z) + y * np.dot(dz, x) + z * np.dot(dx, y)
+        out.append(np.concatenate([omega, distance * dd]))
+    if cone.num_parameters > 3:
+        out.append(np.concatenate([z, np.zeros(3)]))
+    return out
+
+
+def _ball_velocities(ball, u):
+    """(ω, v) per parameter of a pose ball (position, tilt, roll)."""
+    a, b = ball.R0[:, 0], ball.R0[:, 1]
+    Jl = _left_jacobian(u[3] * a + u[4] * b)
+    zero = np.zeros(3)
+    out = [np.concatenate([zero, e]) for e in np.eye(3)]
+    out += [np.concatenate([Jl @ a, zero]), np.concatenate([Jl @ b, zero])]
+    out.append(np.concatenate([ball.pose(u).rotation().matrix()[:, 2], zero]))
+    return out
+
+
+def pose_velocities(volume, u, coordinates):
+    """The spatial velocities (ω, v) in W of ``volume.pose`` along each u[j], (len, 6)."""
+    from drakerelax.volumes import PoseBall, TruncatedCone
+
+    u = np.asarray(u, float)
+    if type(volume) is TruncatedCone:
+        every = _cone_velocities(volume, u)
+    elif type(volume) is PoseBall:
+        every = _ball_velocities(volume, u)
+    else:
+        return np.array([pose_velocity(volume, u, j) for j in coordinates]).reshape(-1, 6)
+    return np.array([every[j] for j in coordinates]).reshape(-1, 6)
 
 
 def tool_jacobian(robot, q):
@@ -61,5 +130,72 @@ def ik_tangents(robot, volume, u, q, coordinates):
         return None
     if not np.linalg.cond(J) < SINGULAR_CONDITION:
         return None
-    V = np.column_stack([pose_velocity(volume, u, j) for j in coordinates])
-    return np.linalg.solve(J, V).T
+    return np.linalg.solve(J, pose_velocities(volume, u, coordinates).T).T
+
+
+def _cones_velocities(cones, U):
+    """:func:`_cone_velocities` of many cones at once, stacked: (V, 3 or 4, 6)."""
+    n = np.array([c.direction for c in cones])
+    e1, e2 = np.array([c._e1 for c in cones]), np.array([c._e2 for c in cones])
+    hint = np.array([c.x_hint for c in cones])
+    radius = np.array([c.radius for c in cones])
+    U = np.asarray(U, float)
+    w = U[:, 1, None] * e1 + U[:, 2, None] * e2
+    theta = np.linalg.norm(w, axis=1)
+    small = theta < 1e-8
+    safe = np.where(small, 1.0, theta)
+    k = w / safe[:, None]
+    cos, sin = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    # Rodrigues on the nominal direction; the left Jacobian's two coefficients.
+    d = n * cos + np.cross(k, n) * sin + k * np.sum(k * n, axis=1)[:, None] * (1 - cos)
+    a = np.where(small, 0.5, (1 - np.cos(theta)) / safe**2)[:, None]
+    b = np.where(small, 1 / 6, (theta - np.sin(theta)) / safe**3)[:, None]
+    distance = (radius + U[:, 0])[:, None]
+    z = -d
+    x_raw = hint - np.sum(hint * z, axis=1)[:, None] * z
+    x_norm = np.linalg.norm(x_raw, axis=1)[:, None]
+    x = x_raw / x_norm
+    y = np.cross(z, x)
+    out = [np.concatenate([np.zeros_like(d), d], axis=1)]
+    for e in (e1, e2):
+        we = np.cross(w, e)
+        omega_w = e + a * we + b * np.cross(w, we)  # J_l(w) e
+        dd = np.cross(omega_w, d)
+        dz = -dd
+        dx_raw = -np.sum(hint * dz, axis=1)[:, None] * z - np.sum(hint * z, axis=1)[:, None] * dz
+        dx = (dx_raw - x * np.sum(x * dx_raw, axis=1)[:, None]) / x_norm
+        dy = np.cross(dz, x) + np.cross(z, dx)
+        omega = (
+            x * np.sum(dy * z, axis=1)[:, None]
+            + y * np.sum(dz * x, axis=1)[:, None]
+            + z * np.sum(dx * y, axis=1)[:, None]
+        )
+        out.append(np.concatenate([omega, distance * dd], axis=1))
+    if U.shape[1] > 3:
+        out.append(np.concatenate([z, np.zeros_like(z)], axis=1))
+    return np.stack(out, axis=1)
+
+
+def ik_tangents_many(robot, volumes, us, qs, coordinates):
+    """:func:`ik_tangents` of many via-points: a list of dq (or None) per via-point.
+
+    The cones of one parameter count are taken together (their closed form stacked)."""
+    J = np.array([tool_jacobian(robot, q) for q in qs])
+    if J.shape[1] != J.shape[2]:
+        return [None] * len(volumes)
+    singular_values = np.linalg.svd(J, compute_uv=False)
+    regular = singular_values[:, -1] * SINGULAR_CONDITION > singular_values[:, 0]
+    from drakerelax.volumes import TruncatedCone
+
+    V = [None] * len(volumes)
+    groups = {}
+    for m, volume in enumerate(volumes):
+        if type(volume) is TruncatedCone:
+            groups.setdefault(volume.num_parameters, []).append(m)
+        else:
+            V[m] = pose_velocities(volume, us[m], coordinates[m])
+    for members in groups.values():
+        stacked = _cones_velocities([volumes[m] for m in members], [us[m] for m in members])
+        for row, m in enumerate(members):
+            V[m] = stacked[row, coordinates[m]]
+    return [np.linalg.solve(J[m], V[m].T).T if regular[m] else None for m in range(len(volumes))]

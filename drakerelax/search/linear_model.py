@@ -18,7 +18,7 @@ Two Jacobians (``optimizer.minimax.jacobian``):
 import numpy as np
 
 from drakerelax.errors import DrakeRelaxError, StopReason
-from drakerelax.robot.ik_tangents import ik_tangents
+from drakerelax.robot.ik_tangents import ik_tangents_many
 from drakerelax.search.core import Stop
 from drakerelax.trajectory.tangents import PathLinearisation, node_law_tangents
 
@@ -92,12 +92,12 @@ class Model:
     def __init__(self, limits, j0, l0, J, L, g, frozen):
         self.limits, self.j0, self.l0, self.J, self.L, self.g = limits, j0, l0, J, L, g
         self.frozen = frozen
-        #: (values (E,), Jacobian (E, n)) of jerk samples on the piece across a via-point
-        #: knot (trajectory.tangents.PathLinearisation.across_via_knots), or None.
+        #: (values (E,), Jacobian (E, n)) of the jerk samples on their neighbouring pieces
+        #: near the max (trajectory.tangents.PathLinearisation.across_knots), or None.
         self.across = None
 
 
-def analytic_model(evaluator, space, law, base, limit_fraction):
+def analytic_model(evaluator, space, law, base, limit_fraction, across_fraction=0.4):
     """The exact linearisation at ``base`` (see the module docstring).
 
     Raises
@@ -127,10 +127,16 @@ def analytic_model(evaluator, space, law, base, limit_fraction):
     by_volume = {}
     for k, (i, j, span, _) in enumerate(space.coords):
         by_volume.setdefault(i, []).append((k, j, span))
-    for i, members in by_volume.items():
-        tangents = ik_tangents(
-            evaluator.robot, evaluator.volumes[i], base.u[i], base.q[i], [j for _, j, _ in members]
-        )
+    moved = list(by_volume)
+    all_tangents = ik_tangents_many(
+        evaluator.robot,
+        [evaluator.volumes[i] for i in moved],
+        [base.u[i] for i in moved],
+        [base.q[i] for i in moved],
+        [[j for _, j, _ in by_volume[i]] for i in moved],
+    )
+    for i, tangents in zip(moved, all_tangents):
+        members = by_volume[i]
         for m, (k, _, span) in enumerate(members):
             if tangents is None:
                 frozen[k] = True  # singular: no derivative, keep the via-point still
@@ -138,7 +144,8 @@ def analytic_model(evaluator, space, law, base, limit_fraction):
             via.append(i)
             dq.append(tangents[m] * span)
             columns.append(k)
-    other, across = linear.across_via_knots()
+    level = (1 - across_fraction) * np.max(np.abs(j0))
+    other, across = linear.across_knots(level)
     JT = np.zeros((space.n, j0.size))
     R = np.zeros((space.n, len(rows) + len(other)))
     if columns:

@@ -70,23 +70,52 @@ def solve(d, du, du2, fact, swap, r):
 
 
 @njit(cache=True, error_model="numpy")
+def end_rows(x, s, m, dh, dm, r):
+    """Rows 0 and mk - 1 of the linearised slope system's right-hand side, r (mk, nq),
+    for the interval tangents dh (mk - 1,) and chord-slope tangents dm (mk - 1, nq)."""
+    b = x.shape[0] - 1
+    h0, h1 = x[1] - x[0], x[2] - x[1]
+    D0, dD0 = h0 + h1, dh[0] + dh[1]
+    g0, g1 = x[b - 1] - x[b - 2], x[b] - x[b - 1]  # h_{m-3}, h_{m-2}
+    De, dDe = g0 + g1, dh[b - 2] + dh[b - 1]
+    for j in range(r.shape[1]):
+        g = (h0 + 2 * D0) * h1 * m[0, j] + h0 * h0 * m[1, j]
+        dg = (
+            (dh[0] + 2 * dD0) * h1 * m[0, j]
+            + (h0 + 2 * D0) * (dh[1] * m[0, j] + h1 * dm[0, j])
+            + 2 * h0 * dh[0] * m[1, j]
+            + h0 * h0 * dm[1, j]
+        )
+        r[0, j] = -dh[1] * s[0, j] - dD0 * s[1, j] + dg / D0 - g * dD0 / (D0 * D0)
+        g = g1 * g1 * m[b - 2, j] + (2 * De + g1) * g0 * m[b - 1, j]
+        dg = (
+            2 * g1 * dh[b - 1] * m[b - 2, j]
+            + g1 * g1 * dm[b - 2, j]
+            + (2 * dDe + dh[b - 1]) * g0 * m[b - 1, j]
+            + (2 * De + g1) * (dh[b - 2] * m[b - 1, j] + g0 * dm[b - 1, j])
+        )
+        r[b, j] = -dDe * s[b - 1, j] - dh[b - 2] * s[b, j] + dg / De - g * dDe / (De * De)
+
+
+@njit(cache=True, error_model="numpy")
 def column_tangents(
-    M,
+    W,
     via,
     dq,
-    Jp,
-    e,
+    G,
+    Gp,
     sigma,
     length,
     knots,
     x,
-    y,
     s,
     m,
     c,
+    PQ,
+    Z,
     factors,
     piece,
-    h,
+    K5,
     law,
     rows,
     rows_h,
@@ -95,31 +124,32 @@ def column_tangents(
 ):
     """The tangents of the samples along K directions of the via configurations.
 
-    Parameters
-    ----------
-    M : ndarray, shape (D, n)
-        The dense layout (dense joint samples = M @ via_q).
-    via : ndarray of int, shape (K,)
-        The via-point each direction moves ...
-    dq : ndarray, shape (K, nq)
-        ... and its configuration's tangent.
-    Jp : ndarray, shape (D, 3, nq)
-        Positional Jacobians of the dense tool points.
-    e : ndarray, shape (D - 1, 3)
-        Unit vectors of the dense steps.
-    sigma : ndarray, shape (D,)
-        Normalised arc length of the dense points; ``length`` the path length.
-    knots : ndarray of int, shape (mk,)
-        The dense indices of the re-spline's knots.
-    x, y, s : ndarray, shapes (mk,), (mk, nq), (mk, nq)
-        Knots, values and slopes of the re-spline; ``m`` (mk - 1, nq) its chord slopes,
-        ``c`` (4, mk - 1, nq) its coefficients.
+    Everything is linear in the direction, and the dense joint tangents of a direction
+    that moves via-point i by dq are W[i] ⊗ dq (the dense layout's column), so what does
+    not depend on dq is precomputed per base path (:class:`tangents.PathLinearisation`):
+
+    W : ndarray, shape (n, D)
+        The dense layout, transposed.
+    G, Gp : ndarray, shape (D - 1, nq)
+        Jpᵀ e of each dense step's end and start point: the step's length tangent is
+        W[i, d] G[d-1]·dq - W[i, d-1] Gp[d-1]·dq.
+    knots, x, s, m, c
+        The re-spline: knot indices (mk,), knots, slopes (mk, nq), chord slopes and
+        coefficients (4, mk - 1, nq).
+    PQ : ndarray, shape (2, mk, nq)
+        The interior right-hand side's coefficients on the interval tangents δh[a-1]
+        and δh[a] (the part through the knot shifts).
+    Z : ndarray, shape (n, mk)
+        The slope tangents of via-point i's value part per unit dq (one solve per
+        via-point, shared by its joints and columns).
     factors : tuple
         :func:`factor`'s arrays (d, du, du2, fact, swap).
-    piece, h : ndarray, shape (N,)
-        Each sample's piece and its offset σ - x[piece].
+    piece : ndarray, shape (N,)
+    K5 : ndarray, shape (5, N, nq)
+        Each jerk tangent's coefficients on δs[a], δs[a+1], (W[i, a+1] - W[i, a]) dq,
+        δx[a] and δx[a+1] of its piece a.
     law : tuple of ndarray (N,)
-        ṡ, ṡ², ṡ³, s̈, s⃛ on the grid.
+        ṡ, ṡ², ṡ³, s̈, s⃛ on the grid, for ``rows``.
     rows : ndarray of int, shape (R, 4)
         Extra rows (sample, joint, order 0/1/2/3 for q, q̇, q̈, q⃛, piece) whose tangents
         go in ``out``, each on the piece given (the sample's own, or a neighbour's);
@@ -129,114 +159,78 @@ def column_tangents(
     out : ndarray, shape (K, R)
         Filled with the extra rows' tangents.
     """
-    D, nq = Jp.shape[0], Jp.shape[2]
+    D, nq = G.shape[0] + 1, G.shape[1]
     mk = x.shape[0]
     sd, sd2, sd3, sdd, sddd = law
     d_, du, du2, fact, swap = factors
-    dqd = np.empty((D, nq))
     darc = np.empty(D)
     dx = np.empty(mk)
     dh = np.empty(mk - 1)
     dm = np.empty((mk - 1, nq))
     ds = np.empty((mk, nq))
-    dc = np.empty((3, mk - 1, nq))
+    dw = np.empty(mk)
     for k in range(via.shape[0]):
         i_via = via[k]
-        # Dense joint tangents and the tool points' (only through the arc length).
-        px0, px1, px2 = 0.0, 0.0, 0.0
         darc[0] = 0.0
-        for i in range(D):
-            w = M[i, i_via]
-            p0, p1, p2 = 0.0, 0.0, 0.0
+        for d in range(1, D):
+            a_end, a_start = 0.0, 0.0
             for j in range(nq):
-                v = w * dq[k, j]
-                dqd[i, j] = v
-                p0 += Jp[i, 0, j] * v
-                p1 += Jp[i, 1, j] * v
-                p2 += Jp[i, 2, j] * v
-            if i > 0:
-                step = e[i - 1, 0] * (p0 - px0) + e[i - 1, 1] * (p1 - px1)
-                darc[i] = darc[i - 1] + step + e[i - 1, 2] * (p2 - px2)
-            px0, px1, px2 = p0, p1, p2
+                a_end += G[d - 1, j] * dq[k, j]
+                a_start += Gp[d - 1, j] * dq[k, j]
+            darc[d] = darc[d - 1] + W[i_via, d] * a_end - W[i_via, d - 1] * a_start
         dlength = darc[D - 1]
         for a in range(mk):
             i = knots[a]
             dx[a] = (darc[i] - sigma[i] * dlength) / length
         for a in range(mk - 1):
-            hh = x[a + 1] - x[a]
             dh[a] = dx[a + 1] - dx[a]
+            dw[a] = W[i_via, knots[a + 1]] - W[i_via, knots[a]]
+        for a in (0, 1, mk - 3, mk - 2):  # the x part of the chord slopes, for the ends
             for j in range(nq):
-                dy = dqd[knots[a + 1], j] - dqd[knots[a], j]
-                dm[a, j] = (dy - m[a, j] * dh[a]) / hh
-        # Right-hand side of the linearised slope system.
+                dm[a, j] = -m[a, j] * dh[a] / (x[a + 1] - x[a])
         for a in range(1, mk - 1):
-            h0, h1 = x[a] - x[a - 1], x[a + 1] - x[a]
             for j in range(nq):
-                alpha = 3 * m[a, j] - 2 * s[a, j] - s[a + 1, j]
-                beta = 3 * m[a - 1, j] - s[a - 1, j] - 2 * s[a, j]
-                chords = 3 * (h1 * dm[a - 1, j] + h0 * dm[a, j])
-                ds[a, j] = dh[a - 1] * alpha + dh[a] * beta + chords
-        h0, h1 = x[1] - x[0], x[2] - x[1]
-        D0, dD0 = h0 + h1, dh[0] + dh[1]
-        b = mk - 1
-        g0, g1 = x[b - 1] - x[b - 2], x[b] - x[b - 1]  # h_{m-3}, h_{m-2}
-        De, dDe = g0 + g1, dh[b - 2] + dh[b - 1]
-        for j in range(nq):
-            g = (h0 + 2 * D0) * h1 * m[0, j] + h0 * h0 * m[1, j]
-            dg = (
-                (dh[0] + 2 * dD0) * h1 * m[0, j]
-                + (h0 + 2 * D0) * (dh[1] * m[0, j] + h1 * dm[0, j])
-                + 2 * h0 * dh[0] * m[1, j]
-                + h0 * h0 * dm[1, j]
-            )
-            ds[0, j] = -dh[1] * s[0, j] - dD0 * s[1, j] + dg / D0 - g * dD0 / (D0 * D0)
-            g = g1 * g1 * m[b - 2, j] + (2 * De + g1) * g0 * m[b - 1, j]
-            dg = (
-                2 * g1 * dh[b - 1] * m[b - 2, j]
-                + g1 * g1 * dm[b - 2, j]
-                + (2 * dDe + dh[b - 1]) * g0 * m[b - 1, j]
-                + (2 * De + g1) * (dh[b - 2] * m[b - 1, j] + g0 * dm[b - 1, j])
-            )
-            ds[b, j] = -dDe * s[b - 1, j] - dh[b - 2] * s[b, j] + dg / De - g * dDe / (De * De)
+                ds[a, j] = PQ[0, a, j] * dh[a - 1] + PQ[1, a, j] * dh[a]
+        end_rows(x, s, m, dh, dm, ds)
         solve(d_, du, du2, fact, swap, ds)
-        # Coefficient tangents per piece (the Hermite coefficients of kernels.not_a_knot).
-        for a in range(mk - 1):
-            hh = x[a + 1] - x[a]
-            inv = 1.0 / hh
+        for a in range(mk):
+            z = Z[i_via, a]
             for j in range(nq):
-                t = c[0, a, j] * hh
-                dt = (ds[a, j] + ds[a + 1, j] - 2 * dm[a, j] - t * dh[a]) * inv
-                dc[0, a, j] = (dt - c[0, a, j] * dh[a]) * inv
-                dc[1, a, j] = (dm[a, j] - ds[a, j] - (m[a, j] - s[a, j]) * inv * dh[a]) * inv - dt
-                dc[2, a, j] = ds[a, j]
-        # The chain rule at the samples: q⃛ = Q''' ṡ³ + 3 Q'' ṡ s̈ + Q' s⃛, differentiated.
+                ds[a, j] += z * dq[k, j]
         for n in range(piece.shape[0]):
             a = piece[n]
-            hn = h[n]
-            dhn = -dx[a]
+            x0, x1, w = dx[a], dx[a + 1], dw[a]
             for j in range(nq):
-                c3, c2 = c[0, a, j], c[1, a, j]
-                e3, e2, e1 = dc[0, a, j], dc[1, a, j], dc[2, a, j]
-                Q2 = 6.0 * c3 * hn + 2.0 * c2
-                dQ1 = (3.0 * e3 * hn + 2.0 * e2) * hn + e1 + Q2 * dhn
-                dQ2 = 6.0 * e3 * hn + 2.0 * e2 + 6.0 * c3 * dhn
-                jerk[k, n, j] = 6.0 * e3 * sd3[n] + 3.0 * dQ2 * sd[n] * sdd[n] + dQ1 * sddd[n]
+                jerk[k, n, j] = (
+                    K5[0, n, j] * ds[a, j]
+                    + K5[1, n, j] * ds[a + 1, j]
+                    + K5[2, n, j] * (w * dq[k, j])
+                    + K5[3, n, j] * x0
+                    + K5[4, n, j] * x1
+                )
         for r in range(rows.shape[0]):
             n, j, order, a = rows[r, 0], rows[r, 1], rows[r, 2], rows[r, 3]
             hn = rows_h[r]
             dhn = -dx[a]
+            hh = x[a + 1] - x[a]
+            inv = 1.0 / hh
             c3, c2, c1 = c[0, a, j], c[1, a, j], c[2, a, j]
-            e3, e2, e1 = dc[0, a, j], dc[1, a, j], dc[2, a, j]
+            dmj = (dw[a] * dq[k, j] - m[a, j] * dh[a]) * inv
+            t = c3 * hh
+            dt = (ds[a, j] + ds[a + 1, j] - 2 * dmj - t * dh[a]) * inv
+            e3 = (dt - c3 * dh[a]) * inv
+            e2 = (dmj - ds[a, j] - (m[a, j] - s[a, j]) * inv * dh[a]) * inv - dt
+            e1 = ds[a, j]
             Q1 = (3.0 * c3 * hn + 2.0 * c2) * hn + c1
             Q2 = 6.0 * c3 * hn + 2.0 * c2
             dQ1 = (3.0 * e3 * hn + 2.0 * e2) * hn + e1 + Q2 * dhn
+            dQ2 = 6.0 * e3 * hn + 2.0 * e2 + 6.0 * c3 * dhn
             if order == 0:
-                out[k, r] = ((e3 * hn + e2) * hn + e1) * hn + dqd[knots[a], j] + Q1 * dhn
+                e0 = W[i_via, knots[a]] * dq[k, j]
+                out[k, r] = ((e3 * hn + e2) * hn + e1) * hn + e0 + Q1 * dhn
             elif order == 1:
                 out[k, r] = dQ1 * sd[n]
-            elif order == 3:
-                dQ2 = 6.0 * e3 * hn + 2.0 * e2 + 6.0 * c3 * dhn
-                out[k, r] = 6.0 * e3 * sd3[n] + 3.0 * dQ2 * sd[n] * sdd[n] + dQ1 * sddd[n]
-            else:
-                dQ2 = 6.0 * e3 * hn + 2.0 * e2 + 6.0 * c3 * dhn
+            elif order == 2:
                 out[k, r] = dQ2 * sd2[n] + dQ1 * sdd[n]
+            else:
+                out[k, r] = 6.0 * e3 * sd3[n] + 3.0 * dQ2 * sd[n] * sdd[n] + dQ1 * sddd[n]

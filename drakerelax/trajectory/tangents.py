@@ -111,7 +111,57 @@ class PathLinearisation:
 
         if not tangent_kernels.factor(x, *self.factors):
             raise DrakeRelaxError("path: the re-spline's system is singular")
+        self._prepare_columns()
         self.set_law(motion_law, t)
+
+    def _prepare_columns(self):
+        """What the column kernel needs that no direction changes (see its docstring)."""
+        from drakerelax.trajectory import tangent_kernels
+
+        self.W = np.ascontiguousarray(self.M.T)
+        self.G = np.ascontiguousarray(np.einsum("dkj,dk->dj", self.Jp[1:], self.e))
+        self.Gp = np.ascontiguousarray(np.einsum("dkj,dk->dj", self.Jp[:-1], self.e))
+        x, s, m = self.x, self.s, self.m
+        h = np.diff(x)
+        h0, h1 = h[:-1, None], h[1:, None]  # h[a-1], h[a] of the interior rows a
+        alpha = 3 * m[1:] - 2 * s[1:-1] - s[2:]
+        beta = 3 * m[:-1] - s[:-2] - 2 * s[1:-1]
+        PQ = np.zeros((2,) + s.shape)
+        PQ[0, 1:-1] = alpha - 3 * h1 * m[:-1] / h0
+        PQ[1, 1:-1] = beta - 3 * h0 * m[1:] / h1
+        self.PQ = PQ
+        # The value part: per via-point, its dense weights' chord slopes, solved once.
+        dw = np.diff(self.W[:, self.knots], axis=1) / h  # (n, mk - 1): δm per unit dq
+        rho = np.zeros((x.size, dw.shape[0]))
+        rho[1:-1] = 3 * (h1 * dw[:, :-1].T + h0 * dw[:, 1:].T)
+        g0, g1, D0 = h[0], h[1], h[0] + h[1]
+        rho[0] = ((g0 + 2 * D0) * g1 * dw[:, 0] + g0 * g0 * dw[:, 1]) / D0
+        e0, e1 = h[-2], h[-1]
+        De = e0 + e1
+        rho[-1] = (e1 * e1 * dw[:, -2] + (2 * De + e1) * e0 * dw[:, -1]) / De
+        rho = np.ascontiguousarray(rho)
+        tangent_kernels.solve(*self.factors, rho)
+        self.Z = np.ascontiguousarray(rho.T)
+
+    def _prepare_samples(self):
+        """Each jerk tangent's five coefficients (the column kernel's K5)."""
+        _, sd, _, sd3, sdd, sddd = (v[:, None] for v in self.law)
+        a, hn = self.piece, self.h[:, None]
+        delta = np.diff(self.x)[a][:, None]
+        c3, c2 = self.c[0][a], self.c[1][a]
+        A3 = 6 * sd3 + 18 * hn * sd * sdd + 3 * hn * hn * sddd
+        A2 = 6 * sd * sdd + 2 * hn * sddd
+        A1 = sddd
+        AH = 18 * c3 * sd * sdd + (6 * c3 * hn + 2 * c2) * sddd
+        Km = -2 * A3 / delta**2 + 3 * A2 / delta
+        K_delta = -(2 * c3 * A3 + c2 * A2) / delta - Km * self.m[a] / delta
+        K5 = np.empty((5,) + c3.shape)
+        K5[0] = A3 / delta**2 - 2 * A2 / delta + A1
+        K5[1] = A3 / delta**2 - A2 / delta
+        K5[2] = Km / delta
+        K5[3] = -AH - K_delta
+        K5[4] = K_delta
+        self.K5 = K5
 
     def set_law(self, motion_law, t):
         """The samples' pieces and the law's values on the grid ``t``."""
@@ -120,13 +170,14 @@ class PathLinearisation:
         sigma = np.clip(self.law[0], 0.0, 1.0)
         self.piece = np.clip(np.searchsorted(self.x, sigma, "right") - 1, 0, self.x.size - 2)
         self.h = sigma - self.x[self.piece]
+        self._prepare_samples()
 
     def via_tangents(self, via, dq, rows, other=None):
         """Jerk tangents (K, N, nq) and the tangents of ``rows`` (K, R) along K directions,
         direction k moving via configuration ``via[k]`` by ``dq[k]`` (nq,).
 
         ``rows`` (R, 3) holds (sample, joint, order) with order 0, 1, 2 for q, q̇, q̈;
-        ``other`` (E, 4) rows on another piece (:meth:`across_via_knots`), after them."""
+        ``other`` (E, 4) rows on another piece (:meth:`across_knots`), after them."""
         from drakerelax.trajectory import tangent_kernels
 
         via = np.ascontiguousarray(via, np.int64)
@@ -141,22 +192,23 @@ class PathLinearisation:
         rows_h = np.clip(self.law[0][rows[:, 0]], 0.0, 1.0) - self.x[rows[:, 3]]
         out = np.empty((K, len(rows)))
         tangent_kernels.column_tangents(
-            self.M,
+            self.W,
             via,
             dq,
-            self.Jp,
-            self.e,
+            self.G,
+            self.Gp,
             self.sigma,
             self.length,
             self.knots,
             self.x,
-            self.y,
             self.s,
             self.m,
             self.c,
+            self.PQ,
+            self.Z,
             self.factors,
             self.piece,
-            self.h,
+            self.K5,
             self.law[1:],
             rows,
             rows_h,
@@ -165,28 +217,30 @@ class PathLinearisation:
         )
         return jerk, out
 
-    def across_via_knots(self):
-        """The jerk of the samples next to an interior via-point's knot, on the piece
-        across that knot: (rows (E, 4) as :meth:`via_tangents` takes them, values (E,)).
+    def across_knots(self, level):
+        """The jerk of every sample on the pieces next to its own, where it reaches
+        ``level`` in magnitude: (rows (E, 4) as :meth:`via_tangents` takes them, values (E,)).
 
-        The path's third derivative jumps at the via-points (the joint spline is only
-        C2), so a sample there takes one side's jerk or the other's as the knot moves
-        past it, and the exact derivative is that of its side only; the LP bounds both."""
-        nq = self.y.shape[1]
+        The re-spline's third derivative jumps at every knot (most at the via-points,
+        where the joint spline's own does, and where the law is slow near the ends), so
+        a sample takes the next piece's jerk as a knot moves past it, and the exact
+        derivative is that of its own piece only; the LP bounds the neighbours' too."""
         _, sd, _, sd3, sdd, sddd = self.law
-        rows = []
-        for a in self.via_knots[1:-1]:
-            for own, across in ((a - 1, a), (a, a - 1)):
-                for n in np.flatnonzero(self.piece == own):
-                    rows += [(n, j, 3, across) for j in range(nq)]
-        if not rows:
-            return np.zeros((0, 4), np.int64), np.zeros(0)
-        rows = np.array(rows, np.int64)
-        n, j, p = rows[:, 0], rows[:, 1], rows[:, 3]
-        h = np.clip(self.law[0][n], 0.0, 1.0) - self.x[p]
-        c3, c2, c1 = self.c[0][p, j], self.c[1][p, j], self.c[2][p, j]
-        Q1, Q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
-        return rows, 6 * c3 * sd3[n] + 3 * Q2 * sd[n] * sdd[n] + Q1 * sddd[n]
+        sigma = np.clip(self.law[0], 0.0, 1.0)
+        rows, values = [], []
+        for shift in (-1, 1):
+            p = self.piece + shift
+            ok = (p >= 0) & (p <= self.x.size - 2)
+            n = np.flatnonzero(ok)
+            p = p[ok]
+            h = (sigma[n] - self.x[p])[:, None]
+            c3, c2, c1 = self.c[0][p], self.c[1][p], self.c[2][p]
+            Q1, Q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
+            jerk = 6 * c3 * sd3[n, None] + 3 * Q2 * (sd[n] * sdd[n])[:, None] + Q1 * sddd[n, None]
+            r, j = np.nonzero(np.abs(jerk) >= level)
+            rows.append(np.column_stack([n[r], j, np.full(r.size, 3), p[r]]))
+            values.append(jerk[r, j])
+        return np.vstack(rows).astype(np.int64), np.concatenate(values)
 
     def path_derivatives(self):
         """Q', Q'', Q''' of the re-spline at the samples, each (N, nq)."""
