@@ -28,7 +28,9 @@ def step_constraints(space, law, model, current, delta):
 
 
 class EpigraphLP:
-    """min t s.t. ±(j0 + J d) ≤ t and the step's rows, by constraint generation.
+    """min t s.t. ±(j0 + J d) ≤ t and the step's rows, by constraint generation (the
+    jerk samples' time-local peaks, and the jerk on neighbouring pieces of
+    ``model.across``, each added where the step would push it above t).
 
     The LP is kept (:class:`WarmLP`) while the linearisation and the fixed rows stay the
     same: the generation rounds add rows to it, and a rejected step's smaller trust
@@ -59,7 +61,11 @@ class EpigraphLP:
         rows = peak_rows(signed, (1 - settings.active_fraction) * np.max(signed))
         if self.rows is not None:
             rows = np.union1d(rows, self.rows).astype(int)
-        lp, in_lp = self._lp_for(model, lo, hi, A, b)
+        lp, in_lp, in_across = self._lp_for(model, lo, hi, A, b)
+        v, G = (
+            model.across if model.across is not None else (np.zeros(0), np.zeros((0, J.shape[1])))
+        )
+        across = np.concatenate([v, -v])
 
         def add(new):
             new = np.setdiff1d(new, in_lp).astype(int)
@@ -67,7 +73,20 @@ class EpigraphLP:
             lp.add_rows(np.hstack([sign * J[new % j0.size], -np.ones((new.size, 1))]), -signed[new])
             return np.union1d(in_lp, new).astype(int)
 
+        def add_across(new):
+            new = np.setdiff1d(new, in_across).astype(int)
+            sign = np.where(new < v.size, 1.0, -1.0)[:, None]
+            lp.add_rows(np.hstack([sign * G[new % v.size], -np.ones((new.size, 1))]), -across[new])
+            return np.union1d(in_across, new).astype(int)
+
+        def worst(values, level, count):
+            above = np.flatnonzero(values > level)
+            return above[np.argsort(-values[above])[:count]]
+
         in_lp = add(rows)
+        if across.size:
+            level = (1 - settings.active_fraction) * np.max(signed)
+            in_across = add_across(worst(across, level, settings.rows_per_round))
         for _ in range(settings.max_rounds):
             x = lp.solve()
             self.solves += 1
@@ -77,19 +96,24 @@ class EpigraphLP:
             d, t = x[:-1], x[-1]
             linear = j0 + J @ d
             model_signed = np.concatenate([linear, -linear])
-            missing = peak_rows(model_signed, t * (1 + 1e-9) + 1e-12)
-            if missing.size == 0:
+            level = t * (1 + 1e-9) + 1e-12
+            missing = peak_rows(model_signed, level)
+            model_across = np.concatenate([v + G @ d, -(v + G @ d)]) if across.size else across
+            missing_across = np.setdiff1d(
+                worst(model_across, level, settings.rows_per_round), in_across
+            )
+            if missing.size == 0 and missing_across.size == 0:
                 break
             # The worst missing peaks first, so the rounds stay few and small.
             order = np.argsort(-model_signed[missing])[: settings.rows_per_round]
             in_lp = add(missing[order])
-        self._lp = (model, A, b, lp, in_lp)
+            in_across = add_across(missing_across)
+        self._lp = (model, A, b, lp, in_lp, in_across)
         # Only the rows near binding seed the next linearisation's LP, so it stays small.
         self.rows = in_lp[model_signed[in_lp] >= (1 - settings.active_fraction) * t]
         predicted = float(np.max(np.abs(linear)))
-        if model.across is not None and len(model.across[0]):
-            v, G = model.across
-            predicted = max(predicted, float(np.max(np.abs(v + G @ d))))
+        if across.size:
+            predicted = max(predicted, float(np.max(model_across)))
         return d, predicted
 
     def _lp_for(self, model, lo, hi, A, b):
@@ -97,23 +121,16 @@ class EpigraphLP:
         step's (with the new bounds), else a new LP holding the fixed rows."""
         bounds_lo, bounds_hi = np.append(lo, 0.0), np.append(hi, np.inf)
         if self._lp is not None:
-            kept_model, kept_A, kept_b, lp, in_lp = self._lp
+            kept_model, kept_A, kept_b, lp, in_lp, in_across = self._lp
             if kept_model is model and np.array_equal(kept_A, A) and np.array_equal(kept_b, b):
                 lp.set_bounds(bounds_lo, bounds_hi)
-                return lp, in_lp
+                return lp, in_lp, in_across
         n = model.J.shape[1]
         cost = np.zeros(n + 1)
         cost[-1] = 1.0
         lp = WarmLP(cost, bounds_lo, bounds_hi)
         lp.add_rows(np.hstack([A, np.zeros((len(b), 1))]), b)
-        if model.across is not None and len(model.across[0]):
-            v, G = model.across
-            minus_t = -np.ones((len(v), 1))
-            lp.add_rows(
-                np.vstack([np.hstack([G, minus_t]), np.hstack([-G, minus_t])]),
-                np.concatenate([-v, v]),
-            )
-        return lp, np.zeros(0, int)
+        return lp, np.zeros(0, int), np.zeros(0, int)
 
 
 def smooth_step(cost, model, lo, hi, A, b, current):
