@@ -42,15 +42,47 @@ in tool-point distance).
 This module is layer 2: it knows paths, motion laws and limits, not scenarios.
 """
 
+import importlib
 import logging
+import sys
+import types
 from dataclasses import dataclass
 
 import numpy as np
-import toppra
-import toppra.algorithm
-import toppra.constraint
 
 from drakerelax.errors import DrakeRelaxError
+
+
+class _OnFirstUse(types.ModuleType):
+    """Stands in for a module until an attribute of it is asked for, then imports it."""
+
+    def __getattr__(self, name):
+        if sys.modules.get(self.__name__) is self:  # still standing in: not there yet
+            raise AttributeError(name)
+        return getattr(importlib.import_module(self.__name__), name)
+
+
+def _import_toppra():
+    """toppra, without matplotlib.pyplot: ``toppra.algorithm.algorithm`` imports pyplot at
+    module level for a plotting helper, and that was 1.4 s of a 5.8 s ``optimize`` run
+    (python -X importtime). While toppra is imported, matplotlib and pyplot are stand-ins
+    that import the real modules on first use (toppra's ``plt`` stays one)."""
+    stand_ins = {}
+    if "matplotlib.pyplot" not in sys.modules:
+        for name in ("matplotlib", "matplotlib.pyplot"):
+            if name not in sys.modules:
+                stand_ins[name] = sys.modules[name] = _OnFirstUse(name)
+    try:
+        import toppra.algorithm
+        import toppra.constraint
+    finally:
+        for name, module in stand_ins.items():
+            if sys.modules.get(name) is module:
+                del sys.modules[name]
+    return toppra
+
+
+toppra = _import_toppra()
 
 #: Grid intervals in σ: the time-optimal law then uses its limits to within 0.1 %.
 DEFAULT_GRID = 1000
