@@ -88,13 +88,23 @@ def main():
     median_ms(reference, 42)
     one_ms, ref = sandwiched_ms(one, reference)
     print(f"reference solve {ref:.3f} ms; one evaluation {one_ms:.3f} ms = {one_ms / ref:.2f} ref")
+    # The machine's speed drifts (2 shared cores): each Jacobian is timed between two
+    # blocks of evaluations, and the ratio is the median of those ratios.
     for jacobian in ("analytic", "finite_difference"):
         settings = MinimaxSettings(jacobian=jacobian)
         search = _Minimax(ev, Run(base), settings, StepSpace(ev.volumes), None)
         search.jacobian(base)
-        ms = median_ms(lambda k, s=search: s.jacobian(base), 7 if jacobian != "analytic" else 21)
+        ratios, times = [], []
+        for r in range(15 if jacobian == "analytic" else 5):
+            before = median_ms(one, 21)
+            ms = median_ms(lambda k, s=search: s.jacobian(base), 1)
+            after = median_ms(one, 21)
+            ratios.append(ms / statistics.mean([before, after]))
+            times.append(ms)
+        ratio, ms = statistics.median(ratios), statistics.median(times)
         print(
-            f"case A full Jacobian, {jacobian}: {ms:.1f} ms = {ms / one_ms:.1f} evaluations"
+            f"case A full Jacobian, {jacobian}: {ms:.1f} ms = {ratio:.1f} evaluations"
+            f" (median of interleaved ratios; {min(ratios):.1f}-{max(ratios):.1f})"
             f" = {ms / ref:.1f} ref (target analytic <= 8 evaluations)"
         )
     ms = process_ms("carm_case_a")

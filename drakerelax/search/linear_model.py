@@ -121,6 +121,7 @@ def analytic_model(evaluator, space, law, base, limit_fraction, across_fraction=
         base.samples.t,
         evaluator.sample_rate_hz,
         evaluator.resolution,
+        path=base.trajectory._path,
     )
     frozen = np.zeros(space.n, bool)
     via, dq, columns = [], [], []
@@ -149,8 +150,20 @@ def analytic_model(evaluator, space, law, base, limit_fraction, across_fraction=
     JT = np.zeros((space.n, j0.size))
     R = np.zeros((space.n, len(rows) + len(other)))
     if columns:
-        jerk, out = linear.via_tangents(np.array(via), np.array(dq), rows, other)
-        JT[columns] = jerk.reshape(len(columns), -1)
+        # Columns in order (a volume's coordinates are consecutive): written in place.
+        first_column, count = columns[0], len(columns)
+        contiguous = columns == list(range(first_column, first_column + count))
+        target = JT[first_column : first_column + count] if contiguous else None
+        shape = (count,) + base.samples.qddd.shape
+        jerk, out = linear.via_tangents(
+            np.array(via),
+            np.array(dq),
+            rows,
+            other,
+            None if target is None else target.reshape(shape),
+        )
+        if target is None:
+            JT[columns] = jerk.reshape(count, -1)
         R[columns] = out
     if space.n_law:
         dlaw = node_law_tangents(law, base.samples.t) * space.spacing

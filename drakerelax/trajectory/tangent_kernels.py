@@ -70,6 +70,18 @@ def solve(d, du, du2, fact, swap, r):
 
 
 @njit(cache=True, error_model="numpy")
+def step_gradients(Jp, e, G, Gp):
+    """G[d] = Jp[d+1]ᵀ e[d] and Gp[d] = Jp[d]ᵀ e[d]: each dense step's length gradient
+    with respect to its end and start configuration."""
+    for d in range(e.shape[0]):
+        for j in range(Jp.shape[2]):
+            G[d, j] = (
+                Jp[d + 1, 0, j] * e[d, 0] + Jp[d + 1, 1, j] * e[d, 1] + Jp[d + 1, 2, j] * e[d, 2]
+            )
+            Gp[d, j] = Jp[d, 0, j] * e[d, 0] + Jp[d, 1, j] * e[d, 1] + Jp[d, 2, j] * e[d, 2]
+
+
+@njit(cache=True, error_model="numpy")
 def end_rows(x, s, m, dh, dm, r):
     """Rows 0 and mk - 1 of the linearised slope system's right-hand side, r (mk, nq),
     for the interval tangents dh (mk - 1,) and chord-slope tangents dm (mk - 1, nq)."""

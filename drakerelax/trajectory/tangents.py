@@ -63,9 +63,12 @@ class PathLinearisation:
         The cost grid.
     sample_rate_hz : float
     resolution : Resolution, optional
+    path : PPoly, optional
+        The path's re-spline as the builder made it (its knots and coefficients are then
+        taken instead of recomputed).
     """
 
-    def __init__(self, robot, via_q, motion_law, t, sample_rate_hz, resolution=None):
+    def __init__(self, robot, via_q, motion_law, t, sample_rate_hz, resolution=None, path=None):
         from drakerelax.trajectory import kernels
 
         resolution = resolution or Resolution()
@@ -97,9 +100,13 @@ class PathLinearisation:
         y = np.ascontiguousarray(q_dense[knots])
         if x.size < 4:
             raise DrakeRelaxError("path: too few re-spline knots for the linearisation")
-        c = np.empty((1, 4, x.size - 1, nq))
-        kernels.not_a_knot(x[None], y[None], c)
-        self.x, self.y, self.c = x, y, np.ascontiguousarray(c[0])
+        if path is not None and path.x.shape == x.shape:  # the evaluation's own re-spline
+            x, c = np.ascontiguousarray(path.x), np.ascontiguousarray(path.c)
+        else:
+            c = np.empty((1, 4, x.size - 1, nq))
+            kernels.not_a_knot(x[None], y[None], c)
+            c = np.ascontiguousarray(c[0])
+        self.x, self.y, self.c = x, y, c
         h = np.diff(x)[:, None]
         c3, c2, c1 = self.c[0], self.c[1], self.c[2]
         last = (3 * c3[-1] * h[-1] + 2 * c2[-1]) * h[-1] + c1[-1]
@@ -119,8 +126,9 @@ class PathLinearisation:
         from drakerelax.trajectory import tangent_kernels
 
         self.W = np.ascontiguousarray(self.M.T)
-        self.G = np.ascontiguousarray(np.einsum("dkj,dk->dj", self.Jp[1:], self.e))
-        self.Gp = np.ascontiguousarray(np.einsum("dkj,dk->dj", self.Jp[:-1], self.e))
+        self.G = np.empty((self.e.shape[0], self.Jp.shape[2]))
+        self.Gp = np.empty_like(self.G)
+        tangent_kernels.step_gradients(self.Jp, self.e, self.G, self.Gp)
         x, s, m = self.x, self.s, self.m
         h = np.diff(x)
         h0, h1 = h[:-1, None], h[1:, None]  # h[a-1], h[a] of the interior rows a
@@ -172,18 +180,20 @@ class PathLinearisation:
         self.h = sigma - self.x[self.piece]
         self._prepare_samples()
 
-    def via_tangents(self, via, dq, rows, other=None):
+    def via_tangents(self, via, dq, rows, other=None, jerk=None):
         """Jerk tangents (K, N, nq) and the tangents of ``rows`` (K, R) along K directions,
         direction k moving via configuration ``via[k]`` by ``dq[k]`` (nq,).
 
         ``rows`` (R, 3) holds (sample, joint, order) with order 0, 1, 2 for q, q̇, q̈;
-        ``other`` (E, 4) rows on another piece (:meth:`across_knots`), after them."""
+        ``other`` (E, 4) rows on another piece (:meth:`across_knots`), after them.
+        ``jerk``: where to write the jerk tangents, (K, N, nq)."""
         from drakerelax.trajectory import tangent_kernels
 
         via = np.ascontiguousarray(via, np.int64)
         dq = np.ascontiguousarray(dq, float)
         K, N, nq = via.size, self.t.size, self.y.shape[1]
-        jerk = np.empty((K, N, nq))
+        if jerk is None:
+            jerk = np.empty((K, N, nq))
         rows = np.reshape(np.asarray(rows, np.int64), (-1, 3))
         rows = np.column_stack([rows, self.piece[rows[:, 0]]])
         if other is not None:
