@@ -95,7 +95,7 @@ def main():
         search = _Minimax(ev, Run(base), settings, StepSpace(ev.volumes), None)
         search.jacobian(base)
         ratios, times = [], []
-        for r in range(15 if jacobian == "analytic" else 5):
+        for _r in range(15 if jacobian == "analytic" else 5):
             before = median_ms(one, 21)
             ms = median_ms(lambda k, s=search: s.jacobian(base), 1)
             after = median_ms(one, 21)

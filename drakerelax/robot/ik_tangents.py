@@ -133,6 +133,17 @@ def ik_tangents(robot, volume, u, q, coordinates):
     return np.linalg.solve(J, pose_velocities(volume, u, coordinates).T).T
 
 
+def _cross(a, b):
+    """Row-wise a × b of (V, 3) arrays (np.cross's axis handling costs more than this)."""
+    return np.column_stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ]
+    )
+
+
 def _cones_velocities(cones, U):
     """:func:`_cone_velocities` of many cones at once, stacked: (V, 3 or 4, 6)."""
     n = np.array([c.direction for c in cones])
@@ -147,7 +158,7 @@ def _cones_velocities(cones, U):
     k = w / safe[:, None]
     cos, sin = np.cos(theta)[:, None], np.sin(theta)[:, None]
     # Rodrigues on the nominal direction; the left Jacobian's two coefficients.
-    d = n * cos + np.cross(k, n) * sin + k * np.sum(k * n, axis=1)[:, None] * (1 - cos)
+    d = n * cos + _cross(k, n) * sin + k * np.sum(k * n, axis=1)[:, None] * (1 - cos)
     a = np.where(small, 0.5, (1 - np.cos(theta)) / safe**2)[:, None]
     b = np.where(small, 1 / 6, (theta - np.sin(theta)) / safe**3)[:, None]
     distance = (radius + U[:, 0])[:, None]
@@ -155,16 +166,16 @@ def _cones_velocities(cones, U):
     x_raw = hint - np.sum(hint * z, axis=1)[:, None] * z
     x_norm = np.linalg.norm(x_raw, axis=1)[:, None]
     x = x_raw / x_norm
-    y = np.cross(z, x)
+    y = _cross(z, x)
     out = [np.concatenate([np.zeros_like(d), d], axis=1)]
     for e in (e1, e2):
-        we = np.cross(w, e)
-        omega_w = e + a * we + b * np.cross(w, we)  # J_l(w) e
-        dd = np.cross(omega_w, d)
+        we = _cross(w, e)
+        omega_w = e + a * we + b * _cross(w, we)  # J_l(w) e
+        dd = _cross(omega_w, d)
         dz = -dd
         dx_raw = -np.sum(hint * dz, axis=1)[:, None] * z - np.sum(hint * z, axis=1)[:, None] * dz
         dx = (dx_raw - x * np.sum(x * dx_raw, axis=1)[:, None]) / x_norm
-        dy = np.cross(dz, x) + np.cross(z, dx)
+        dy = _cross(dz, x) + _cross(z, dx)
         omega = (
             x * np.sum(dy * z, axis=1)[:, None]
             + y * np.sum(dz * x, axis=1)[:, None]
@@ -198,4 +209,10 @@ def ik_tangents_many(robot, volumes, us, qs, coordinates):
         stacked = _cones_velocities([volumes[m] for m in members], [us[m] for m in members])
         for row, m in enumerate(members):
             V[m] = stacked[row, coordinates[m]]
-    return [np.linalg.solve(J[m], V[m].T).T if regular[m] else None for m in range(len(volumes))]
+    # One stacked solve: each via-point's right-hand sides padded to the widest.
+    width = max(len(v) for v in V)
+    rhs = np.zeros((len(volumes), J.shape[1], width))
+    for m, v in enumerate(V):
+        rhs[m, :, : len(v)] = v.T
+    dq = np.linalg.solve(np.where(regular[:, None, None], J, np.eye(J.shape[1])), rhs)
+    return [dq[m, :, : len(V[m])].T if regular[m] else None for m in range(len(volumes))]
