@@ -24,7 +24,11 @@ def step_constraints(space, law, model, current, delta):
             A = np.vstack([A, Lm[upper], -Lm[lower]])
             # A row already broken (an infeasible start) asks only not to get worse.
             b = np.concatenate([b, np.maximum(high - v, 0)[upper], np.maximum(v - low, 0)[lower]])
-    return lo, hi, A, b
+    # Rows that no step within the bounds can reach are left out: most of the polygon
+    # rows of the tilt disks while the trust region is small (the LPs stay a third smaller).
+    reach = np.abs(A) @ np.maximum(np.abs(lo), np.abs(hi))
+    keep = reach > b
+    return lo, hi, A[keep], b[keep]
 
 
 class EpigraphLP:
