@@ -9,11 +9,17 @@ Every time is a ratio to the reference Drake IK solve timed in the same run
 * minimax's cost and counts on A, B, C, P and the UR5e seam (in-process);
 * five runs of case A, each with one input changed by 1e-9 relative.
 
+On a machine shared with other work the wall time of a long run is inflated by every
+other process, that of a 1 ms call much less, so every figure is also given in CPU
+time (this process's, or the child's for the whole process), against the reference's
+CPU time: those ratios do not depend on the load.
+
 Run: ``PYTHONPATH=. python benchmarks/bench_jacobian.py [--quick]``.
 """
 
 import argparse
 import dataclasses
+import resource
 import statistics
 import subprocess
 import sys
@@ -41,15 +47,28 @@ def with_jacobian(scenario, jacobian):
 
 
 def process_ms(name):
+    """Wall and CPU ms of a whole ``drakerelax optimize`` process."""
     cli = Path(sys.executable).with_name("drakerelax")
     with tempfile.TemporaryDirectory() as out:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run(
             [cli, "optimize", name, "--method", "minimax", "--quiet", "--out", out],
             check=True,
             capture_output=True,
         )
-        return (time.perf_counter() - t0) * 1e3
+        wall = (time.perf_counter() - t0) * 1e3
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime) * 1e3
+        return wall, cpu
+
+
+def cpu_ms(fn, repeats):
+    """Mean CPU ms of ``fn`` over ``repeats`` calls."""
+    t0 = time.process_time()
+    for k in range(repeats):
+        fn(k)
+    return (time.process_time() - t0) * 1e3 / repeats
 
 
 def perturbed(change):
@@ -88,6 +107,9 @@ def main():
     median_ms(reference, 42)
     one_ms, ref = sandwiched_ms(one, reference)
     print(f"reference solve {ref:.3f} ms; one evaluation {one_ms:.3f} ms = {one_ms / ref:.2f} ref")
+    ref_cpu = cpu_ms(reference, 300)
+    one_cpu = cpu_ms(one, 300)
+    print(f"CPU: reference solve {ref_cpu:.3f} ms; one evaluation {one_cpu:.3f} ms")
     # The machine's speed drifts (2 shared cores): each Jacobian is timed between two
     # blocks of evaluations, and the ratio is the median of those ratios.
     for jacobian in ("analytic", "finite_difference"):
@@ -102,13 +124,22 @@ def main():
             ratios.append(ms / statistics.mean([before, after]))
             times.append(ms)
         ratio, ms = statistics.median(ratios), statistics.median(times)
+        jac_cpu = cpu_ms(lambda k, s=search: s.jacobian(base), 10 if jacobian == "analytic" else 3)
+        one_cpu = cpu_ms(one, 300)
+        print(
+            f"case A full Jacobian, {jacobian}, CPU: {jac_cpu:.1f} ms ="
+            f" {jac_cpu / one_cpu:.1f} evaluations (target analytic <= 8)"
+        )
         print(
             f"case A full Jacobian, {jacobian}: {ms:.1f} ms = {ratio:.1f} evaluations"
             f" (median of interleaved ratios; {min(ratios):.1f}-{max(ratios):.1f})"
             f" = {ms / ref:.1f} ref (target analytic <= 8 evaluations)"
         )
-    ms = process_ms("carm_case_a")
-    print(f"case A minimax, whole process: {ms:.0f} ms = {ms / ref:.0f} ref (target <= 3,500)")
+    ms, cpu = process_ms("carm_case_a")
+    print(
+        f"case A minimax, whole process: {ms:.0f} ms = {ms / ref:.0f} ref; CPU {cpu:.0f} ms ="
+        f" {cpu / ref_cpu:.0f} ref (target <= 3,500)"
+    )
     names = (
         ["carm_case_a"]
         if args.quick
@@ -118,27 +149,36 @@ def main():
         if name == "seam":
             from test_jacobian import seam
 
-            evaluator = seam(12)
-            t0 = time.perf_counter()
             from drakerelax.search.minimax import minimax
 
-            best, history = minimax(evaluator, evaluator.initial())
-            ms = (time.perf_counter() - t0) * 1e3
-            print(
-                f"seam (UR5e, 12 pose balls, Drake IK): {history[0]:.4g} -> {best.cost:.4g}"
-                f" in {evaluator.evaluations} evaluations + {evaluator.jacobians} Jacobians,"
-                f" {ms:.0f} ms = {ms / ref:.0f} ref"
-            )
+            for jacobian in ("analytic", "finite_difference"):
+                evaluator = seam(12)
+                t0, c0 = time.perf_counter(), time.process_time()
+                best, history = minimax(
+                    evaluator, evaluator.initial(), MinimaxSettings(jacobian=jacobian)
+                )
+                ms = (time.perf_counter() - t0) * 1e3
+                cpu = (time.process_time() - c0) * 1e3
+                print(
+                    f"seam (UR5e, 12 pose balls, Drake IK) [{jacobian}]: {history[0]:.4g} ->"
+                    f" {best.cost:.4g} in {evaluator.evaluations} evaluations +"
+                    f" {evaluator.jacobians} Jacobians, {ms:.0f} ms = {ms / ref:.0f} ref,"
+                    f" CPU {cpu:.0f} ms = {cpu / ref_cpu:.0f} ref"
+                )
             continue
-        scenario = dr.load_scenario(dr.bundled_scenario(name))
-        t0 = time.perf_counter()
-        result = dr.optimize(scenario, "minimax")
-        ms = (time.perf_counter() - t0) * 1e3
-        print(
-            f"{name}: {result.initial_cost:.4g} -> {result.cost:.4g} in {result.evaluations}"
-            f" evaluations + {result.jacobians} Jacobians, {result.iterations} iterations,"
-            f" {ms:.0f} ms = {ms / ref:.0f} ref; {result.stopped_by.value}; {result.notes}"
-        )
+        for jacobian in ("analytic", "finite_difference"):
+            scenario = with_jacobian(dr.load_scenario(dr.bundled_scenario(name)), jacobian)
+            t0, c0 = time.perf_counter(), time.process_time()
+            result = dr.optimize(scenario, "minimax")
+            ms = (time.perf_counter() - t0) * 1e3
+            cpu = (time.process_time() - c0) * 1e3
+            print(
+                f"{name} [{jacobian}]: {result.initial_cost:.4g} -> {result.cost:.4g} in"
+                f" {result.evaluations} evaluations + {result.jacobians} Jacobians,"
+                f" {result.iterations} iterations, {ms:.0f} ms = {ms / ref:.0f} ref, CPU"
+                f" {cpu:.0f} ms = {cpu / ref_cpu:.0f} ref; {result.stopped_by.value};"
+                f" {result.notes}"
+            )
     costs = []
     for change in ("none", "cone angle", "isocenter", "duration", "cone angle"):
         scenario = perturbed(change)
