@@ -123,7 +123,7 @@ class MinimaxSettings:
     grow: float = 2.0  #: Δ factor after a good step at the box's edge
     shrink: float = 0.4  #: Δ factor after a rejected or poor step
     fd_step: float = 1e-3  #: finite_difference: the forward-difference step
-    active_fraction: float = 0.2  #: jerk peaks within this fraction of the max start the LP
+    active_fraction: float = 0.4  #: jerk peaks within this fraction of the max start the LP
     limit_fraction: float = 0.1  #: limit samples this close to a bound are linearised
     gain_floor: float = 1e-3  #: stop when the relative gain over gain_window iterations ...
     gain_window: int = 6  #: ... falls below gain_floor
