@@ -11,7 +11,12 @@ import typing
 
 from drakerelax.limits import MAX_LAW_NODES
 from drakerelax.scenario import schema
-from drakerelax.scenario.settings import _MAY_BE_ZERO, GLOBAL_STRATEGIES, STEP_RULES
+from drakerelax.scenario.settings import (
+    _MAY_BE_ZERO,
+    GLOBAL_STRATEGIES,
+    MINIMAX_JACOBIANS,
+    STEP_RULES,
+)
 
 #: Names a key takes. Each mirrors a registry the schema module cannot import without the
 #: robot stack (tests/test_docs.py checks each against its registry).
@@ -21,6 +26,7 @@ ENUMS = {
     "OptimizerSpec.method": ("rubber_band", "minimax", "global"),
     "OptimizerSpec.step_rule": STEP_RULES,
     "GlobalSettings.strategy": GLOBAL_STRATEGIES,
+    "MinimaxSettings.jacobian": MINIMAX_JACOBIANS,
     "PlacementSpec.objective": ("cost", "min_duration", "both"),
 }
 

@@ -112,11 +112,8 @@ class MinimaxSettings:
     regions in fractions of each coordinate's range; law nodes in node spacings)."""
 
     iterations: int = 500  #: SLP iterations at most
-    #: evaluations at most, Jacobians included: a finite-difference Jacobian spends one
-    #: per column, an analytic one counts as 8 (search.linear_model.JACOBIAN_EVALUATIONS)
-    max_evaluations: int = 4000
-    #: "analytic" (exact, forward mode) or "finite_difference" (the reference)
-    jacobian: str = "analytic"
+    max_evaluations: int = 4000  #: evaluations at most; an analytic Jacobian counts as 8
+    jacobian: str = "analytic"  #: "analytic" (exact, forward mode) or "finite_difference"
     trust_region: float = 0.02  #: initial half-width of the box |d| ≤ Δ
     trust_region_min: float = 1e-4  #: stop when Δ falls below this
     trust_region_max: float = 0.5
