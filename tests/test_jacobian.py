@@ -32,8 +32,9 @@ TOL = 2e-4
 
 
 def seam(count=8):
-    """A UR5e weld seam of pose balls (no closed form: Drake IK)."""
-    robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0")
+    """A UR5e weld seam of pose balls, solved by Drake IK (whatever closed form the arm
+    may have: the implicit-function tangent must hold for Drake's solutions too)."""
+    robot = dr.Robot("package://drakerelax/robots/ur5e.urdf", "tool0", ik="drake")
     q_seed = np.array([0.0, -1.7, 1.9, -1.8, -1.57, 0.0])
     X = robot.tool_pose(q_seed)
     rpy_deg = np.degrees(RollPitchYaw(X.rotation()).vector())
