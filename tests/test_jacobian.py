@@ -250,3 +250,18 @@ def test_stacked_ik_tangents_are_the_one_by_one_ones():
     many = ik_tangents_many(evaluator.robot, volumes, us, base.q, coords)
     for v, u, q, c, dq in zip(volumes, us, base.q, coords, many):
         np.testing.assert_allclose(dq, ik_tangents(evaluator.robot, v, u, q, c), atol=1e-9)
+
+
+def test_a_path_of_fixed_poses_has_an_empty_exact_model():
+    """No free coordinate: no column, and the model still holds the jerk samples."""
+    evaluator = seam(4)
+    evaluator.volumes = [dr.FixedPose(*fixed_pose_of(v)) for v in evaluator.volumes]
+    space = StepSpace(evaluator.volumes)
+    base = evaluator.initial()
+    model = analytic_model(evaluator, space, None, base, limit_fraction=0.1)
+    assert space.n == 0 and model.J.shape == (base.samples.qddd.size, 0)
+    np.testing.assert_array_equal(model.j0, base.samples.qddd.ravel())
+
+
+def fixed_pose_of(ball):
+    return ball.position, np.degrees(RollPitchYaw(ball.R0).vector())

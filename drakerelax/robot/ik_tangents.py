@@ -191,6 +191,8 @@ def ik_tangents_many(robot, volumes, us, qs, coordinates):
     """:func:`ik_tangents` of many via-points: a list of dq (or None) per via-point.
 
     The cones of one parameter count are taken together (their closed form stacked)."""
+    if not len(volumes):
+        return []
     J = np.array([tool_jacobian(robot, q) for q in qs])
     if J.shape[1] != J.shape[2]:
         return [None] * len(volumes)
