@@ -27,13 +27,17 @@ This module is layer 5: it may import everything, and changes nothing.
 """
 
 import csv
-import json
 from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from drakerelax.check.clearance import TOL_M as CLEARANCE_TOL_M
 from drakerelax.check.limits import check_limits
+from drakerelax.errors import DrakeRelaxError
+from drakerelax.evaluation.costs import COSTS
+from drakerelax.io.read_result import check_cost_name, read_result
+from drakerelax.testing.rederived import envelope_check, verified_lines
 from drakerelax.testing.report import CheckReport, Clearance, Finding, ViaPointCheck
 
 #: Relative slack on the velocity and acceleration limits for the finite differences.
@@ -122,23 +126,24 @@ def clearance_hook(scenario, t, q):
     """The clearance of the robot along ``q`` (N, nq) at times ``t``, or a note.
 
     Returns ``(Clearance or None, note or None)``. The scenario's obstacles
-    (``environment``, DESIGN.md *Obstacles and clearance*) are checked by
+    (``environment``, DESIGN.md *Obstacles and clearance*) and, with
+    ``clearance.self_collision``, the robot against itself are checked by
     ``drakerelax.check.clearance.clearance_on_grid(scenario, t, q)`` when that exists,
-    returning ``(min_distance_m, pair, time_s)``; without an environment, or before that
-    module exists, the check is skipped and the note says so.
+    returning ``(distance_m, pair, time_s, margin_m)`` of the pair nearest its own
+    margin; with neither, or before that module exists, the check is skipped and the
+    note says so.
     """
     spec = getattr(scenario, "spec", None)
     environment = getattr(scenario, "environment", None) or getattr(spec, "environment", None)
-    if not environment:
+    settings = getattr(scenario, "clearance", None) or getattr(spec, "clearance", None)
+    if not environment and not getattr(settings, "self_collision", False):
         return None, "clearance: not checked (the scenario has no environment)"
     try:
         from drakerelax.check.clearance import clearance_on_grid
     except ImportError:
         return None, "clearance: not checked (no clearance check in this drakerelax version)"
-    distance, pair, time_s = clearance_on_grid(scenario, t, q)
-    settings = getattr(scenario, "clearance", None) or getattr(spec, "clearance", None)
-    required = float(getattr(settings, "min_distance", 0.0) or 0.0)
-    return Clearance(float(distance), str(pair), float(time_s), required), None
+    distance, pair, time_s, required, self_pair = clearance_on_grid(scenario, t, q)
+    return Clearance(float(distance), str(pair), float(time_s), float(required), self_pair), None
 
 
 def _limit_findings(report_t, q, qd, qdd, robot, names):
@@ -171,6 +176,10 @@ def _violation_finding(v):
     )
 
 
+def _relative(value, reference):
+    return f"{100 * (value / reference - 1):+.1f} %" if reference else "reported as 0"
+
+
 def check_result(scenario, out_dir):
     """Re-derive a saved result from its files and the robot model.
 
@@ -194,14 +203,16 @@ def check_result(scenario, out_dir):
     """
     scenario = _load_scenario(scenario)
     out_dir = Path(out_dir)
-    for name in _FILES:
-        if not (out_dir / name).is_file():
-            raise AssertionError(f"{out_dir / name}: missing (write it with result.save(DIR))")
-    summary = json.loads((out_dir / "summary.json").read_text())
-    points = json.loads((out_dir / "via_points.json").read_text())
-    names, t, q, segment = read_trajectory_csv(out_dir / "trajectory.csv")
+    try:
+        saved = read_result(out_dir, mismatch="report")
+        check_cost_name(saved.summary, out_dir / "summary.json", COSTS)
+    except DrakeRelaxError as error:
+        raise AssertionError(str(error)) from None
+    summary, points = saved.summary, saved.via_points
+    names, t, q, segment = saved.joint_names, saved.t, saved.q, saved.segment
     robot = scenario.robot
-    findings, notes = [], []
+    findings = [Finding("file", saved.mismatch)] if saved.mismatch else []
+    notes = []
     if names != list(robot.joint_names):
         raise AssertionError(
             f"{out_dir / 'trajectory.csv'}: joints {', '.join(names)} are not the model's "
@@ -306,7 +317,7 @@ def check_result(scenario, out_dir):
                 Finding(
                     "cost",
                     f"{cost_name} re-derived from trajectory.csv: {cost:.6g} {units}{where}, "
-                    f"summary.json reports {reported:.6g} ({100 * (cost / reported - 1):+.1f} %, "
+                    f"summary.json reports {reported:.6g} ({_relative(cost, reported)}, "
                     f"tolerance {100 * COST_RTOL:g} %)",
                     cost_at[0] if cost_at else None,
                     cost_at[1] if cost_at else None,
@@ -318,7 +329,7 @@ def check_result(scenario, out_dir):
     clearance, note = clearance_hook(scenario, t, q)
     if note:
         notes.append(note)
-    if clearance is not None and clearance.min_distance_m < clearance.required_m:
+    if clearance is not None and clearance.min_distance_m < clearance.required_m - CLEARANCE_TOL_M:
         findings.append(
             Finding(
                 "collision",
@@ -332,6 +343,11 @@ def check_result(scenario, out_dir):
         )
     if summary.get("feasible") is True and violations:
         notes.append("summary.json says feasible, the re-derived limits do not")
+    envelope_line, envelope_finding = envelope_check(robot, t[rows], q[rows], summary)
+    if envelope_finding is not None:
+        findings.append(envelope_finding)
+    verified = verified_lines(robot, t, via, cost_name, cost, reported, units, clearance)
+    verified.append(envelope_line)
     return CheckReport(
         scenario_name=summary.get("scenario", scenario.name),
         out_dir=out_dir,
@@ -351,4 +367,5 @@ def check_result(scenario, out_dir):
         clearance=clearance,
         findings=findings,
         notes=notes,
+        verified=verified,
     )
