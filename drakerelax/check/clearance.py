@@ -4,8 +4,9 @@ trajectory, conservative between samples.
 Two computations of the same distances:
 
 * :class:`SphereModel`, for the search: the robot's collision geometry as spheres
-  (exact for the bundled robots, whose collision geometry *is* spheres; a bounding
-  sphere for any other primitive, which only errs on the safe side), the obstacles as
+  (exact for the bundled robots, whose collision geometry *is* spheres; for any other
+  shape a cover that reaches at most ``robot.sphere_tolerance`` beyond it, which only
+  errs on the safe side; :mod:`drakerelax.check.sphere_cover`), the obstacles as
   boxes, cylinders and spheres, and sphere-to-obstacle signed distances in numpy over
   all sampled configurations at once (sphere: |c − o| − r − ρ; box and cylinder: the
   point's signed distance to the solid minus ρ). Collision filters are read from Drake's

@@ -1,42 +1,23 @@
 """The search's clearance model: the robot's collision geometry as spheres against the
 obstacles, in numpy, with the compiled interval bound of :mod:`clearance_kernel`.
 
-The robot's collision geometry as spheres (exact for the bundled robots, whose
-collision geometry *is* spheres; a bounding sphere for any other primitive, which only
-errs on the safe side), the obstacles as boxes, cylinders and spheres, and
-sphere-to-obstacle signed distances over all sampled configurations at once (sphere:
+The spheres and obstacles come from :mod:`drakerelax.check.collision_geometry` (exact
+for hand-placed spheres; a cover that reaches at most ``robot.sphere_tolerance`` beyond
+any other shape, so the model errs on the safe side by at most that). Sphere-to-obstacle
+signed distances are computed over all sampled configurations at once (sphere:
 |c − o| − r − ρ; box and cylinder: the point's signed distance to the solid minus ρ).
 Collision filters are read from Drake's scene graph, so the pairs are Drake's. The bound
 between samples is that of :mod:`drakerelax.check.clearance`'s docstring.
 """
 
 import numpy as np
-from pydrake.geometry import Box, Capsule, Cylinder, Ellipsoid, Role, Sphere
 from pydrake.multibody.tree import BodyIndex
 
+from drakerelax.check.collision_geometry import collision_geometry, moving_bodies, short_name
 from drakerelax.errors import ModelError
 from drakerelax.robot.chain import chain_poses, serial_chain
-from drakerelax.robot.obstacles import NAME_PREFIX
 
-
-def _short_name(name):
-    """A geometry's name without Drake's model-instance scope (``ur5e::x`` → ``x``)."""
-    name = name.split("::", 1)[1] if "::" in name else name
-    return name[len(NAME_PREFIX) :] if name.startswith(NAME_PREFIX) else name
-
-
-def _bounding_radius(shape):
-    if isinstance(shape, Sphere):
-        return shape.radius()
-    if isinstance(shape, Box):
-        return 0.5 * float(np.linalg.norm([shape.width(), shape.depth(), shape.height()]))
-    if isinstance(shape, Cylinder):
-        return float(np.hypot(shape.radius(), 0.5 * shape.length()))
-    if isinstance(shape, Capsule):
-        return shape.radius() + 0.5 * shape.length()
-    if isinstance(shape, Ellipsoid):
-        return max(shape.a(), shape.b(), shape.c())
-    return None
+_short_name = short_name  # the name clearance.py and older callers import
 
 
 def _cluster(indices, centres, radii, reach):
@@ -92,31 +73,16 @@ class SphereModel:
         self.robot, self.min_distance = robot, float(min_distance)
         self.self_collision, self.self_margin = bool(self_collision), float(self_margin)
         plant, inspector = robot.plant, robot.scene_graph.model_inspector()
-        moving = self._moving_bodies(plant, robot)
-        spheres, obstacles = [], []
-        context = plant.CreateDefaultContext()
-        for gid in inspector.GetAllGeometryIds(Role.kProximity):
-            body = plant.GetBodyFromFrameId(inspector.GetFrameId(gid))
-            shape, X_BG = inspector.GetShape(gid), inspector.GetPoseInFrame(gid)
-            if int(body.index()) not in moving:
-                X_WG = plant.EvalBodyPoseInWorld(context, body).multiply(X_BG)
-                obstacles.append(self._obstacle(shape, X_WG, gid, inspector))
-                continue
-            radius = _bounding_radius(shape)
-            if radius is None:
-                raise ModelError(
-                    f"robot.model: collision geometry '{inspector.GetName(gid)}' "
-                    f"is a {type(shape).__name__}; the clearance check supports "
-                    "primitive shapes"
-                )
-            spheres.append((int(body.index()), X_BG.translation(), radius, gid))
+        #: The spheres and obstacles read from the scene graph (and what was covered).
+        self.geometry = collision_geometry(robot, self._moving_bodies(plant, robot))
+        spheres, obstacles = self.geometry.spheres, self.geometry.obstacles
         self.obstacles = obstacles
-        self.bodies = sorted({b for b, _, _, _ in spheres})
+        self.bodies = sorted({s[0] for s in spheres})
         self._chains = self._relative_chains(plant)
-        body_of = np.array([self.bodies.index(b) for b, _, _, _ in spheres], int)
-        centre_B = np.array([c for _, c, _, _ in spheres], float).reshape(-1, 3)
-        self.radii = np.array([r for _, _, r, _ in spheres], float)
-        ids = [g for *_, g in spheres]
+        body_of = np.array([self.bodies.index(s[0]) for s in spheres], int)
+        centre_B = np.array([s[1] for s in spheres], float).reshape(-1, 3)
+        self.radii = np.array([s[2] for s in spheres], float)
+        ids = [s[3] for s in spheres]
         self.sphere_names = [_short_name(inspector.GetName(g)) for g in ids]
         self._body_of, self._centre_B = body_of, centre_B
         # Clusters, per body, with bounding spheres in the body frame.
@@ -134,58 +100,33 @@ class SphereModel:
                 for c, m in zip(clusters, self._cluster_centre)
             ]
         )
-        # What Drake would check: pairs not filtered in the scene graph.
+        # What Drake would check: pairs not filtered in the scene graph, asked once per
+        # pair of geometries (a covered shape gives many spheres of one geometry).
+        geometries = list(dict.fromkeys(ids))
+        g_of = np.array([geometries.index(g) for g in ids], int)
         self._checked = np.array(
-            [[not inspector.CollisionFiltered(g, o[3]) for o in obstacles] for g in ids], bool
-        ).reshape(len(ids), len(obstacles))
+            [[not inspector.CollisionFiltered(g, o[3]) for o in obstacles] for g in geometries],
+            bool,
+        ).reshape(len(geometries), len(obstacles))[g_of]
         self._cluster_pairs = {}  # (cluster a, cluster b) -> sphere pairs (P, 2)
         if self.self_collision:
+            allowed = np.array(
+                [
+                    [g != h and not inspector.CollisionFiltered(g, h) for h in geometries]
+                    for g in geometries
+                ],
+                bool,
+            ).reshape(len(geometries), len(geometries))
             for a in range(len(clusters)):
                 for b in range(a + 1, len(clusters)):
-                    pairs = [
-                        (i, j)
-                        for i in clusters[a]
-                        for j in clusters[b]
-                        if not inspector.CollisionFiltered(ids[i], ids[j])
-                    ]
-                    if pairs:
-                        self._cluster_pairs[(a, b)] = np.array(pairs, int)
+                    i, j = np.meshgrid(clusters[a], clusters[b], indexing="ij")
+                    keep = allowed[g_of[i], g_of[j]]
+                    if keep.any():
+                        self._cluster_pairs[(a, b)] = np.column_stack([i[keep], j[keep]])
         self._arrays = self._kernel_arrays()
 
-    @staticmethod
-    def _moving_bodies(plant, robot):
-        """Indices of the bodies whose pose depends on q, and of the base body: the
-        robot. Other bodies are welded to the world (the model's own fixed obstacles)."""
-        context = plant.CreateDefaultContext()
-        bodies = [plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies())]
-        poses = [plant.EvalBodyPoseInWorld(context, b).GetAsMatrix4() for b in bodies]
-        plant.SetPositions(context, plant.GetPositions(context) + 0.1)
-        moving = {
-            i
-            for i, b in enumerate(bodies)
-            if not np.allclose(poses[i], plant.EvalBodyPoseInWorld(context, b).GetAsMatrix4())
-        }
-        base = plant.GetFrameByName(robot.base_frame_name).body()
-        return moving | {int(base.index())}
-
-    @staticmethod
-    def _obstacle(shape, X_WG, gid, inspector):
-        name = _short_name(inspector.GetName(gid))
-        if isinstance(shape, Sphere):
-            size = np.array([shape.radius()])
-            kind = "sphere"
-        elif isinstance(shape, Box):
-            size = 0.5 * np.array([shape.width(), shape.depth(), shape.height()])
-            kind = "box"
-        elif isinstance(shape, Cylinder):
-            size = np.array([shape.radius(), 0.5 * shape.length()])
-            kind = "cylinder"
-        else:
-            raise ModelError(
-                f"obstacle '{name}' is a {type(shape).__name__}; the clearance "
-                "check supports box, cylinder and sphere obstacles"
-            )
-        return (kind, X_WG, size, gid, name)
+    #: The robot's bodies (kept as a method: clearance.py calls it so).
+    _moving_bodies = staticmethod(moving_bodies)
 
     # -- geometry ---------------------------------------------------------------------
     def _relative_chains(self, plant):

@@ -18,6 +18,9 @@ from drakerelax.robot.resources import add_model, resolve_model
 
 #: Via-point IK solvers (``Robot.ik``, the scenario's ``robot.ik``).
 IK_SOLVERS = ("auto", "analytic", "drake")
+#: The default over-cover bound (m) of the collision spheres the clearance check
+#: generates for geometry that is not spheres (``robot.sphere_tolerance``).
+SPHERE_TOLERANCE_M = 0.01
 
 
 class Robot:
@@ -43,6 +46,9 @@ class Robot:
     obstacles : sequence of Obstacle, optional
         Fixed obstacles of the workcell (:mod:`drakerelax.robot.obstacles`), registered
         on the world body for the clearance queries.
+    sphere_tolerance : float
+        How far (m) the clearance check's spheres may reach beyond a collision shape
+        that is not a sphere (:mod:`drakerelax.check.sphere_cover`).
     """
 
     def __init__(
@@ -54,6 +60,7 @@ class Robot:
         X_WB=None,
         ik="auto",
         obstacles=(),
+        sphere_tolerance=SPHERE_TOLERANCE_M,
     ):
         #: The model as loaded: a package:// URL or an absolute file path.
         self.model = resolve_model(model)
@@ -68,6 +75,8 @@ class Robot:
         base = self._frame("robot.base_frame", base_frame)
         self.plant.WeldFrames(self.plant.world_frame(), base, self.X_WB)
         self.tool_frame = self._frame("robot.tool_frame", tool_frame)
+        #: m: the bound of generated collision spheres beyond the geometry they cover.
+        self.sphere_tolerance = _sphere_tolerance(sphere_tolerance)
         #: The scenario's obstacles (the model's own world-welded geometry comes too).
         self.obstacles = tuple(obstacles)
         add_obstacles(self.plant, self.obstacles)
@@ -232,3 +241,13 @@ class Robot:
         return bool(
             np.all(q >= self.position_lower - tol) and np.all(q <= self.position_upper + tol)
         )
+
+
+def _sphere_tolerance(value):
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ModelError("robot.sphere_tolerance: expected a number (m)") from None
+    if not 1e-4 <= value <= 1.0:
+        raise ModelError(f"robot.sphere_tolerance: must be in [0.0001, 1] m, got {value:g}")
+    return value

@@ -84,6 +84,7 @@ def build_robot(spec, base_dir):
                 X_WB=X_WB,
                 ik=r.ik,
                 obstacles=build_obstacles(spec),
+                sphere_tolerance=r.sphere_tolerance,
             )
         except RuntimeError as error:  # Drake's own checks, past the parser
             first = str(error).strip().splitlines()[0] if str(error).strip() else "failed"

@@ -42,6 +42,9 @@ class RobotSpec:
     base_position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     base_rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     base_region: Optional[BaseRegionSpec] = None  #: placement search: where the base may go
+    #: m: how far the clearance check's generated spheres may reach beyond a collision
+    #: shape that is not a sphere (boxes, cylinders, meshes); hand-placed spheres stay
+    sphere_tolerance: float = 0.01
 
 
 @dataclass
