@@ -11,6 +11,47 @@ import numpy as np
 
 #: Relative slack on the limits, so that round-off at a bound is not a violation.
 _SLACK = 1e-9
+#: The joint bounds a trajectory is checked against, as ``feasibility.require`` names them.
+BOUND_KINDS = ("position", "velocity", "acceleration")
+#: Where each bound comes from, for the messages when no joint has one.
+_SOURCES = {
+    "position": "no joint of the model has position limits (all continuous)",
+    "velocity": "no joint of the model has a velocity limit",
+    "acceleration": "the model has no acceleration limits and the scenario gives none "
+    "(robot.acceleration_limits)",
+}
+
+
+def unchecked_bounds(robot):
+    """The bounds of :data:`BOUND_KINDS` that no joint has (every entry infinite): the
+    result cannot be checked against them, and says so (``unchecked``)."""
+    bounds = {
+        "position": np.minimum(-robot.position_lower, robot.position_upper),
+        "velocity": robot.velocity_limits,
+        "acceleration": robot.acceleration_limits,
+    }
+    return [kind for kind in BOUND_KINDS if not np.any(np.isfinite(bounds[kind]))]
+
+
+def unchecked_note(kind):
+    """One line saying that ``kind`` is not checked, and why."""
+    return f"{kind}: not checked: {_SOURCES[kind]}"
+
+
+def check_required(require, unchecked, where="feasibility.require"):
+    """Raise (one line naming ``where``) when a bound in ``require`` is unchecked or
+    not one of :data:`BOUND_KINDS`; returns ``require`` as a list."""
+    from drakerelax.errors import ScenarioError
+
+    require = list(require or [])
+    for kind in require:
+        if kind not in BOUND_KINDS:
+            raise ScenarioError(
+                f"{where}: unknown bound '{kind}' (known: {', '.join(BOUND_KINDS)})"
+            )
+        if kind in unchecked:
+            raise ScenarioError(f"{where}: {kind} is required, but {_SOURCES[kind]}")
+    return require
 
 
 @dataclass

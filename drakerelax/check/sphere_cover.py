@@ -19,7 +19,7 @@ within τ of S:
 
 The candidates are a grid of points inside S (deep ones reach whole faces within τ)
 and the spheres of the cells that needed their own. A cover is cached by the content
-hash of the solid, τ and :data:`VERSION` (:mod:`drakerelax.cache`): the first run on a
+hash of the solid, τ and :data:`VERSION` (:mod:`drakerelax.io.cache`): the first run on a
 model pays for it, once.
 """
 
@@ -29,9 +29,9 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from drakerelax.cache import content_key, load_arrays, store_arrays
 from drakerelax.check.solids import solid_of
 from drakerelax.errors import ModelError
+from drakerelax.io.cache import content_key, load_arrays, store_arrays
 from drakerelax.robot.robot import SPHERE_TOLERANCE_M
 
 #: The default over-cover bound (m): ``robot.sphere_tolerance``.

@@ -84,3 +84,18 @@ def check_out_folder(out):
             if not parent.is_dir():
                 raise DrakeRelaxError(f"--out: {parent} is a file, not a folder")
             break
+
+
+#: The ``--strict`` flag of optimize and check.
+STRICT_HELP = (
+    "a joint bound that no joint has (acceleration limits, which no URDF carries) is an "
+    "error instead of a note (as feasibility.require in the file)"
+)
+
+
+def print_unchecked(scenario, stream):
+    """One stderr line per joint bound the result will not be checked against."""
+    from drakerelax.check.limits import unchecked_note
+
+    for kind in scenario.unchecked:
+        print(f"{scenario.name}: {unchecked_note(kind)}", file=stream)

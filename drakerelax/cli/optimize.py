@@ -6,8 +6,10 @@ from pathlib import Path
 
 from drakerelax.cli.common import (
     SCENARIO_HELP,
+    STRICT_HELP,
     check_out_folder,
     envelope_line,
+    print_unchecked,
     print_violations,
     run_search,
 )
@@ -44,6 +46,7 @@ def add_parser(sub):
         "(jerk-limited joint moves) in trajectory.csv, with a 'segment' column",
     )
     opt.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    opt.add_argument("--strict", action="store_true", help=STRICT_HELP)
     opt.set_defaults(func=run)
 
 
@@ -85,8 +88,11 @@ def run(args):
 
     check_out_folder(args.out)
     scenario = load_scenario(args.scenario)
+    if args.strict:
+        scenario.require_every_bound()
     if scenario.seed_note:
         print(scenario.seed_note, file=sys.stderr)
+    print_unchecked(scenario, sys.stderr)
     if scenario.placement is not None:
         return _optimize_placement(scenario, args)
     home = scenario.home

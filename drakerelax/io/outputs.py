@@ -40,6 +40,7 @@ def summary(result):
         "sample_rate_hz": float(result.sample_rate_hz),
         "feasible": bool(result.feasible),
         "violations": [v.as_dict() for v in result.feasibility.violations],
+        "unchecked": list(getattr(result, "unchecked", [])),
         "reduction": float(result.reduction),
         "stopped_by": result.stopped_by.value,
         "ik_solves": int(result.ik_solves),

@@ -254,6 +254,16 @@ def _summary_rows(result, scenario):
             + (f" (initial path: {_feasible_html(initial)})" if initial is not None else ""),
         )
     )
+    unchecked = list(getattr(result, "unchecked", None) or [])
+    if unchecked:
+        rows.append(
+            (
+                "not checked",
+                f'<span class="bad">{html.escape(", ".join(unchecked))}</span>: '
+                "no joint has such a limit, so <em>feasible</em> says nothing of "
+                + ("it" if len(unchecked) == 1 else "them"),
+            )
+        )
     margin = _envelope_text(result)
     if margin:
         rows.append(("envelope margin", margin))
@@ -299,7 +309,7 @@ def _feasible_html(feasibility):
     )
 
 
-_RAW_HTML_KEYS = {"feasible", "envelope margin"}
+_RAW_HTML_KEYS = {"feasible", "envelope margin", "not checked"}
 
 
 def _summary_table(result, scenario):

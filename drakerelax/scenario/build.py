@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
+from drakerelax.check.limits import BOUND_KINDS, check_required, unchecked_bounds
 from drakerelax.errors import DrakeRelaxError, ModelError, ScenarioError, vector3
 from drakerelax.evaluation.costs import COSTS
 from drakerelax.limits import MAX_SAMPLES, MIN_JOINT_LIMIT, one_line, quote
@@ -353,12 +354,24 @@ class Scenario:
         #: ClearanceSpec (min_distance, self_collision) or None: no clearance check.
         self.clearance = build_clearance(spec)
         self.robot, self.q_seed = build_robot(spec, base_dir)
+        self._bounds(spec.feasibility.require if spec.feasibility is not None else [])
         self.home = build_home(spec, self.robot)
         #: robot.base_region as (position_min, position_max, yaw_deg) arrays, or None.
         self.base_region = build_base_region(spec)
         self.placement = check_placement(spec)  #: PlacementSpec or None
         check_sweep(spec)
         self._choose_seed()
+
+    def _bounds(self, require):
+        #: Bounds that no joint has (["acceleration"] for a URDF without the scenario's
+        #: robot.acceleration_limits): the result is not checked against them, and says so.
+        self.unchecked = unchecked_bounds(self.robot)
+        #: ``feasibility.require``: bounds that must be checked (unchecked: an error).
+        self.require = check_required(require, self.unchecked)
+
+    def require_every_bound(self, where="--strict"):
+        """Raise ScenarioError (naming ``where``) when any joint bound is unchecked."""
+        check_required(BOUND_KINDS, self.unchecked, where)
 
     def _choose_seed(self):
         """Without ``robot.q_seed``: the cheapest IK branch that completes the chain."""
@@ -395,6 +408,7 @@ class Scenario:
         optimizer=None,
         home=None,
         clearance=None,
+        require=(),
     ):
         """A scenario built in Python rather than read from YAML.
 
@@ -411,6 +425,8 @@ class Scenario:
             Rest configuration of approach and retract moves.
         clearance : ClearanceSpec, optional
             The margin to keep from the robot's obstacles (``Robot(obstacles=...)``).
+        require : sequence of str
+            Joint bounds that must be checked (``feasibility.require``).
         """
         self = cls.__new__(cls)
         self.spec = None
@@ -438,6 +454,7 @@ class Scenario:
         motion_law.check()
         self.motion_law = motion_law
         self.robot = robot
+        self._bounds(require)
         try:
             self.q_seed = (
                 None if q_seed is None else robot.check_joint_vector("robot.q_seed", q_seed)

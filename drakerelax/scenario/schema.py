@@ -202,6 +202,15 @@ class SweepSpec:
 
 
 @dataclass
+class FeasibilitySpec:
+    """``feasibility``: bounds the result must be checked against. A bound that no joint
+    has (no URDF carries acceleration limits) is otherwise only reported as
+    ``unchecked``; named here, it is an error."""
+
+    require: list[str] = field(default_factory=list)  #: position, velocity, acceleration
+
+
+@dataclass
 class ScenarioSpec:
     name: str = "scenario"
     robot: RobotSpec = field(default_factory=RobotSpec)
@@ -214,3 +223,4 @@ class ScenarioSpec:
     clearance: Optional[ClearanceSpec] = None  #: default with obstacles: 0.05 m, self too
     placement: Optional[PlacementSpec] = None  #: search the base pose in robot.base_region
     sweep: Optional[SweepSpec] = None  #: batch files: one task per value (drakerelax batch)
+    feasibility: Optional[FeasibilitySpec] = None  #: bounds that must be checked

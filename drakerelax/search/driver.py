@@ -13,7 +13,7 @@ import time
 from typing import NamedTuple
 
 from drakerelax.check.envelope import trajectory_envelope
-from drakerelax.check.limits import Feasibility
+from drakerelax.check.limits import Feasibility, unchecked_bounds, unchecked_note
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.evaluation.evaluator import Evaluator
 from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
@@ -223,7 +223,8 @@ def _result(
         duration_s=best.trajectory.duration,
         sample_rate_hz=scenario.sample_rate_hz,
         stopped_by=run.stopped_by,
-        notes=list(run.notes),
+        notes=list(run.notes) + scenario_notes(scenario, evaluator),
+        unchecked=list(_unchecked(scenario)),
         initial_trajectory=initial.trajectory,
         initial_via_points=via_points_of(robot, volumes, initial),
         initial_feasibility=initial_feasibility,
@@ -236,6 +237,22 @@ def _result(
         clearance=clearance,
         initial_clearance=initial_clearance,
     )
+
+
+def _unchecked(scenario):
+    unchecked = getattr(scenario, "unchecked", None)
+    return unchecked_bounds(scenario.robot) if unchecked is None else unchecked
+
+
+def scenario_notes(scenario, evaluator):
+    """What a result says of the problem itself: the joint bounds it could not be
+    checked against, and the collision spheres generated for the search."""
+    notes = [unchecked_note(kind) for kind in _unchecked(scenario)]
+    if evaluator.clearance is not None:
+        note = evaluator.clearance.model.geometry.note()
+        if note:
+            notes.append(note)
+    return notes
 
 
 def _final_clearance(evaluator, evaluation, rate):

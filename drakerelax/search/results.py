@@ -107,6 +107,9 @@ class Result:
     initial_clearance: object = None
     #: What the search says of how it ran (e.g. a smooth model for a non-max cost).
     notes: list = field(default_factory=list)
+    #: Joint bounds that no model or scenario gave (e.g. ["acceleration"]): ``feasible``
+    #: says nothing of them.
+    unchecked: list = field(default_factory=list)
 
     @property
     def reduction(self):

@@ -22,6 +22,7 @@ _PUBLIC = {
     "CheckReport": "drakerelax.testing.report",
     "Clearance": "drakerelax.testing.report",
     "Finding": "drakerelax.testing.report",
+    "UncheckedBoundWarning": "drakerelax.testing.report",
     "ViaPointCheck": "drakerelax.testing.report",
     "Violation": "drakerelax.check.limits",
     "assert_clearance": "drakerelax.testing.asserts",

@@ -4,9 +4,11 @@ report's ``assert_*`` method; each returns the report."""
 from drakerelax.testing.checks import check_result
 
 
-def assert_feasible(scenario, out_dir):
-    """:func:`check_result` then :meth:`CheckReport.assert_feasible`; returns the report."""
-    report = check_result(scenario, out_dir)
+def assert_feasible(scenario, out_dir, require=None):
+    """:func:`check_result` then :meth:`CheckReport.assert_feasible`; returns the report.
+    ``require``: joint bounds (``"acceleration"``, ...) whose absence fails the check;
+    without, an absent bound is a warning (:class:`UncheckedBoundWarning`)."""
+    report = check_result(scenario, out_dir, require)
     report.assert_feasible()
     return report
 

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from drakerelax.check.limits import check_limits
+from drakerelax.check.limits import check_limits, unchecked_bounds, unchecked_note
 from drakerelax.testing.report import CheckReport, Clearance, Finding, ViaPointCheck
 
 #: Relative slack on the velocity and acceleration limits for the finite differences.
@@ -171,7 +171,7 @@ def _violation_finding(v):
     )
 
 
-def check_result(scenario, out_dir):
+def check_result(scenario, out_dir, require=None):
     """Re-derive a saved result from its files and the robot model.
 
     Parameters
@@ -180,6 +180,10 @@ def check_result(scenario, out_dir):
         The scenario the result was planned for (a path or bundled name is loaded).
     out_dir : str or Path
         The folder with summary.json, trajectory.csv and via_points.json.
+    require : sequence of str, optional
+        Joint bounds (``position``, ``velocity``, ``acceleration``) that must be checked,
+        besides the scenario's ``feasibility.require``: one that no joint of the model
+        has is a finding (kind ``unchecked``); any other is a note.
 
     Returns
     -------
@@ -332,6 +336,15 @@ def check_result(scenario, out_dir):
         )
     if summary.get("feasible") is True and violations:
         notes.append("summary.json says feasible, the re-derived limits do not")
+    unchecked = unchecked_bounds(robot)  # from the model, not from summary.json
+    required = set(getattr(scenario, "require", None) or []) | set(require or [])
+    for kind in unchecked:
+        note = unchecked_note(kind)
+        notes.append(note)
+        if kind in required:
+            findings.append(Finding("unchecked", f"{note}; required", kind))
+    if "unchecked" in summary and sorted(summary["unchecked"]) != sorted(unchecked):
+        notes.append(f"summary.json says unchecked {summary['unchecked']}, the model {unchecked}")
     return CheckReport(
         scenario_name=summary.get("scenario", scenario.name),
         out_dir=out_dir,
@@ -351,4 +364,5 @@ def check_result(scenario, out_dir):
         clearance=clearance,
         findings=findings,
         notes=notes,
+        unchecked=unchecked,
     )

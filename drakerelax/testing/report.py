@@ -3,11 +3,16 @@
 joint, time, value and limit)."""
 
 import unittest
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
 
 import numpy as np
+
+
+class UncheckedBoundWarning(UserWarning):
+    """A saved result passed a check that left out a bound no joint has."""
 
 
 @dataclass
@@ -80,6 +85,11 @@ class CheckReport:
         Every problem (limits, via-points, cost, files, collisions).
     notes : list of str
         What was not checked and why.
+    unchecked : list of str
+        Joint bounds that no joint of the robot has (``acceleration`` for a URDF without
+        the scenario's ``robot.acceleration_limits``), re-derived from the model: the
+        result was not checked against them. A finding of kind ``unchecked`` when one
+        was required.
     """
 
     scenario_name: str
@@ -100,6 +110,7 @@ class CheckReport:
     clearance: Optional[Clearance] = None
     findings: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    unchecked: list = field(default_factory=list)
 
     @property
     def ok(self):
@@ -122,9 +133,16 @@ class CheckReport:
 
     def assert_feasible(self):
         """Joint position, velocity and acceleration limits hold on every row (and no
-        collision when the clearance was checked)."""
-        kinds = ("position", "velocity", "acceleration", "collision")
+        collision when the clearance was checked). A bound that no joint has is not
+        checked: an :class:`UncheckedBoundWarning` says so, and a failure when it was
+        required (``feasibility.require``, ``check_result(..., require=...)``)."""
+        kinds = ("position", "velocity", "acceleration", "collision", "unchecked")
         self._fail("not feasible", [f for f in self.findings if f.kind in kinds])
+        required = {f.joint for f in self.findings if f.kind == "unchecked"}
+        for kind in self.unchecked:
+            if kind not in required:
+                note = next((n for n in self.notes if n.startswith(f"{kind}:")), kind)
+                warnings.warn(UncheckedBoundWarning(f"{self.scenario_name}: {note}"), stacklevel=2)
 
     def assert_inside(self):
         """Every via-point's saved q puts the tool inside its volume (forward kinematics),
