@@ -39,7 +39,7 @@ _LEVER_M = 0.5
 _ROUGH_ANGLE_RAD = 0.05
 
 
-def _approach(robot, X_WT, q_initial, index):
+def _approach(robot, X_WT, q_initial, index, fixed=None):
     """A configuration near the target pose, reached in steps of at most 60° along the
     geodesic from the warm start's orientation, or None.
 
@@ -55,16 +55,17 @@ def _approach(robot, X_WT, q_initial, index):
     for k in range(1, count + 1):
         R_k = RotationMatrix(start.slerp(k / count, end))
         result, q, _ = _solve(
-            robot, None, RigidTransform(R_k, X_WT.translation()), q, index, pin=False
+            robot, None, RigidTransform(R_k, X_WT.translation()), q, index, False, fixed
         )
         if not result.is_success():
             return None
     return q
 
 
-def _solve(robot, volume, X_WT, q_initial, index, pin):
+def _solve(robot, volume, X_WT, q_initial, index, pin, fixed=None):
     """One SNOPT solve; ``pin`` pins the target pose exactly, else only roughly.
-    ``volume`` None leaves the volume's constraints out."""
+    ``volume`` None leaves the volume's constraints out; ``fixed`` = (joint index,
+    value) holds a redundant joint there."""
     global _SOLVER
     if _SOLVER is None:
         _SOLVER = _solver()
@@ -84,6 +85,8 @@ def _solve(robot, volume, X_WT, q_initial, index, pin):
             frame_W, X_WT.rotation(), frame_G, RotationMatrix(), _ROUGH_ANGLE_RAD
         )
     prog = ik.get_mutable_prog()
+    if fixed is not None:
+        prog.AddBoundingBoxConstraint(fixed[1], fixed[1], ik.q()[fixed[0]])
     try:
         result = _SOLVER.Solve(prog, q_initial, None)
     except RuntimeError as error:  # Drake reports numerical trouble by raising
@@ -118,17 +121,23 @@ def _add_pin(ik, frame_G, frame_W, X_WT):
 
 
 class _PinnedProgram:
-    """The joint limits and the target pin, built once per robot and re-targeted: only
-    the pin's three bindings are replaced for each pose."""
+    """The joint limits and the target pin, built once per robot (and held joint) and
+    re-targeted: only the pin's three bindings are replaced for each pose, and the
+    held joint's bounds."""
 
-    def __init__(self, robot):
+    def __init__(self, robot, joint=None):
         self.robot = weakref.proxy(robot)  # the cache is keyed by the robot
         self.ik = InverseKinematics(robot.plant, with_joint_limits=True)
         self.prog = self.ik.get_mutable_prog()
         self.pin = []
+        self.hold = None
+        if joint is not None:
+            self.hold = self.prog.AddBoundingBoxConstraint(0.0, 0.0, self.ik.q()[joint])
 
-    def solve(self, X_WT, q_initial):
+    def solve(self, X_WT, q_initial, value=None):
         """The configuration found, or None when NLopt fails."""
+        if self.hold is not None:
+            self.hold.evaluator().set_bounds([value], [value])
         for binding in self.pin:
             self.prog.RemoveConstraint(binding)
         frame_W = self.robot.plant.world_frame()
@@ -141,30 +150,38 @@ class _PinnedProgram:
         return q if result.is_success() and np.all(np.isfinite(q)) else None
 
 
-def _pinned_solve(robot, volume, X_WT, q_initial):
+def _pinned_solve(robot, volume, X_WT, q_initial, fixed=None):
     """The fast Drake path: a checked configuration, or None (then the full program)."""
     if not _NLOPT_OK:
         return None
-    program = _PINNED.get(robot)
+    joint, value = fixed if fixed is not None else (None, None)
+    programs = _PINNED.setdefault(robot, {})
+    program = programs.get(joint)
     if program is None:
-        program = _PINNED[robot] = _PinnedProgram(robot)
-    q = program.solve(X_WT, q_initial)
-    if q is None or _why_not(robot, volume, q):
+        program = programs[joint] = _PinnedProgram(robot, joint)
+    q = program.solve(X_WT, q_initial, value)
+    if q is None or _why_not(robot, volume, q, fixed):
         return None
     return q
 
 
-def _why_not(robot, volume, q):
+def _why_not(robot, volume, q, fixed=None):
     """Why ``q`` is no answer for ``volume`` (the exact re-check), or ''."""
     if not robot.within_position_limits(q, tol=1e-9):
         return "solution outside the joint limits"
+    if fixed is not None and abs(q[fixed[0]] - fixed[1]) > 1e-9:
+        name = robot.joint_names[fixed[0]]
+        return f"{name} left its value {fixed[1]:.6g} rad (redundancy)"
     why = volume.why_outside(robot.tool_pose(q))
     return f"IK solution leaves the via-volume: {why}" if why else ""
 
 
-def _no_branch(analytic, X_WT):
+def _no_branch(analytic, X_WT, robot=None, fixed=None):
     """Why the closed form found no branch for the pose X_WT, in words."""
     where = f"pose at {np.round(X_WT.translation(), 4).tolist()}"
+    if fixed is not None:
+        name = robot.joint_names[fixed[0]]
+        return f"{where}: no IK branch within the limits with {name} at {fixed[1]:.6g} rad"
     if np.isnan(analytic.solve_all(X_WT)).all():
         return f"{where} is out of the arm's reach on every IK branch"
     return f"every IK branch of the {where} puts a joint outside its limits"
@@ -174,7 +191,7 @@ _NLOPT = NloptSolver()
 _NLOPT_OK = _NLOPT.available() and _NLOPT.enabled()
 _NLOPT_OPTIONS = SolverOptions()
 _NLOPT_OPTIONS.SetOption(_NLOPT.solver_id(), NloptSolver.AlgorithmName(), "LD_SLSQP")
-#: One pinned program per robot (dropped with the robot).
+#: The pinned programs of each robot, by held joint (dropped with the robot).
 _PINNED = weakref.WeakKeyDictionary()
 
 
@@ -212,29 +229,37 @@ def solve_via_point(robot, volume, u, q_initial, index):
     """
     q_initial = np.clip(np.asarray(q_initial, float), robot.position_lower, robot.position_upper)
     X_WT = volume.pose(u)
-    analytic = robot.analytic_ik if robot.ik != "drake" else None
+    # A redundant arm's via-point (volumes/redundant_joint.py): that joint is held at
+    # its search coordinate's value, the others solved (closed form when they qualify).
+    joint, fixed = getattr(volume, "joint_index", None), None
+    if joint is not None:
+        fixed = (joint, volume.joint_value(u))
+        q_initial[joint] = fixed[1]
+        analytic = robot.locked_ik(joint) if robot.ik != "drake" else None
+    else:
+        analytic = robot.analytic_ik if robot.ik != "drake" else None
     if analytic is not None:
         q = analytic.nearest(X_WT, q_initial)
         if q is None:
-            raise IKError(index, _no_branch(analytic, X_WT))
+            raise IKError(index, _no_branch(analytic, X_WT, robot, fixed))
     else:
-        q = _pinned_solve(robot, volume, X_WT, q_initial)
+        q = _pinned_solve(robot, volume, X_WT, q_initial, fixed)
         if q is not None:
             return q
-        q = _snopt_solve(robot, volume, X_WT, q_initial, index)
-    why = _why_not(robot, volume, q)
+        q = _snopt_solve(robot, volume, X_WT, q_initial, index, fixed)
+    why = _why_not(robot, volume, q, fixed)
     if why:
         raise IKError(index, why)
     return q
 
 
-def _snopt_solve(robot, volume, X_WT, q_initial, index):
+def _snopt_solve(robot, volume, X_WT, q_initial, index, fixed=None):
     """The full program (volume constraints, pin; an approach in steps on failure)."""
-    result, q, prog = _solve(robot, volume, X_WT, q_initial, index, pin=True)
+    result, q, prog = _solve(robot, volume, X_WT, q_initial, index, True, fixed)
     if not result.is_success():
-        q_near = _approach(robot, X_WT, q_initial, index)
+        q_near = _approach(robot, X_WT, q_initial, index, fixed)
         if q_near is not None:
-            result, q, prog = _solve(robot, volume, X_WT, q_near, index, pin=True)
+            result, q, prog = _solve(robot, volume, X_WT, q_near, index, True, fixed)
     if not result.is_success():
         names = result.GetInfeasibleConstraintNames(prog)
         detail = f" (violated: {', '.join(names[:3])})" if names else ""

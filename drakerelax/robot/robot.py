@@ -135,6 +135,27 @@ class Robot:
         """Why the arm has no closed-form IK (one line), or None when it has one."""
         return self._analytic()[1]
 
+    def locked_ik(self, joint_index):
+        """The closed form of this 7-joint arm with joint ``joint_index`` locked
+        (:mod:`drakerelax.robot.locked_ik`), or None when the other six do not qualify
+        (:meth:`locked_ik_reason` says why). Built once per joint, on first use."""
+        return self._locked(joint_index)[0]
+
+    def locked_ik_reason(self, joint_index):
+        """Why the arm with that joint locked has no closed form (one line), or None."""
+        return self._locked(joint_index)[1]
+
+    def _locked(self, joint_index):
+        cache = self.__dict__.setdefault("_locked_cache", {})
+        if joint_index not in cache:
+            from drakerelax.robot.locked_ik import locked_joint_ik
+
+            try:
+                cache[joint_index] = (locked_joint_ik(self, joint_index), None)
+            except ModelError as error:
+                cache[joint_index] = (None, str(error))
+        return cache[joint_index]
+
     def _analytic(self):
         if not hasattr(self, "_analytic_cache"):
             try:

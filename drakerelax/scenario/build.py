@@ -82,7 +82,9 @@ def build_robot(spec, base_dir):
                 r.tool_frame,
                 r.base_frame,
                 X_WB=X_WB,
-                ik=r.ik,
+                # With redundancy the closed form is that of the arm with the joint
+                # locked: robot.redundancy checks an "analytic" (scenario/redundancy.py).
+                ik="auto" if r.redundancy is not None and r.ik == "analytic" else r.ik,
                 obstacles=build_obstacles(spec),
                 sphere_tolerance=r.sphere_tolerance,
             )
@@ -361,6 +363,7 @@ class Scenario:
         self.placement = check_placement(spec)  #: PlacementSpec or None
         check_sweep(spec)
         self._choose_seed()
+        self._redundancy(spec.robot.redundancy, spec.robot.ik)
 
     def _bounds(self, require):
         #: Bounds that no joint has (["acceleration"] for a URDF without the scenario's
@@ -368,6 +371,16 @@ class Scenario:
         self.unchecked = unchecked_bounds(self.robot)
         #: ``feasibility.require``: bounds that must be checked (unchecked: an error).
         self.require = check_required(require, self.unchecked)
+
+    def _redundancy(self, spec, ik="auto"):
+        #: One line on a redundant arm's searched joint (robot.redundancy), or None.
+        self.redundancy_note = None
+        if spec is not None:
+            from drakerelax.scenario.redundancy import redundant_volumes
+
+            self.volumes, self.redundancy_note = redundant_volumes(
+                self.robot, self.volumes, self.q_seed, spec, ik
+            )
 
     def require_every_bound(self, where="--strict"):
         """Raise ScenarioError (naming ``where``) when any joint bound is unchecked."""
@@ -409,6 +422,7 @@ class Scenario:
         home=None,
         clearance=None,
         require=(),
+        redundancy=None,
     ):
         """A scenario built in Python rather than read from YAML.
 
@@ -427,6 +441,8 @@ class Scenario:
             The margin to keep from the robot's obstacles (``Robot(obstacles=...)``).
         require : sequence of str
             Joint bounds that must be checked (``feasibility.require``).
+        redundancy : RedundancySpec, optional
+            A redundant arm's joint searched at each via-point (``robot.redundancy``).
         """
         self = cls.__new__(cls)
         self.spec = None
@@ -463,6 +479,7 @@ class Scenario:
         except DrakeRelaxError as error:
             raise ScenarioError(str(error)) from None
         self._choose_seed()
+        self._redundancy(redundancy, robot.ik)
         return self
 
 

@@ -28,6 +28,16 @@ class BaseRegionSpec:
 
 
 @dataclass
+class RedundancySpec:
+    """``robot.redundancy``: a redundant arm's self-motion as search coordinates. The
+    joint's value at each via-point becomes one more coordinate, within ±tolerance_deg
+    of its value in the seed chain (and its limits); IK solves the other joints."""
+
+    joint: str = ""  #: the joint's name in the model
+    tolerance_deg: float = 0.0  #: how far (°) it may move from the seed chain's value
+
+
+@dataclass
 class RobotSpec:
     """The robot and its IK branch."""
 
@@ -45,6 +55,8 @@ class RobotSpec:
     #: m: how far the clearance check's generated spheres may reach beyond a collision
     #: shape that is not a sphere (boxes, cylinders, meshes); hand-placed spheres stay
     sphere_tolerance: float = 0.01
+    #: a 7-joint arm: one joint's value per via-point is searched (RedundancySpec)
+    redundancy: Optional[RedundancySpec] = None
 
 
 @dataclass

@@ -246,8 +246,11 @@ def _unchecked(scenario):
 
 def scenario_notes(scenario, evaluator):
     """What a result says of the problem itself: the joint bounds it could not be
-    checked against, and the collision spheres generated for the search."""
+    checked against, a redundant arm's searched joint, and the collision spheres
+    generated for the search."""
     notes = [unchecked_note(kind) for kind in _unchecked(scenario)]
+    if getattr(scenario, "redundancy_note", None):
+        notes.append(scenario.redundancy_note)
     if evaluator.clearance is not None:
         note = evaluator.clearance.model.geometry.note()
         if note:

@@ -48,6 +48,7 @@ def curved_groups(volume):
     """The curved parts of a volume's parameter set: ``(normals, radius·factor,
     coordinates)`` for each disk or ball among its coordinates."""
     groups = []
+    volume = getattr(volume, "volume", volume)  # a redundant arm's: its own coordinates first
     if isinstance(volume, TruncatedCone) and volume.upper[1] > 0:
         groups.append((DISK, volume.upper[1] * DISK_FACTOR, (1, 2)))
     if isinstance(volume, PoseBall):
@@ -74,7 +75,7 @@ class StepSpace:
         self.groups = []  # (normals, bound, [(volume, coordinate)])
         for i, v in enumerate(volumes):
             span = np.asarray(v.upper, float) - np.asarray(v.lower, float)
-            free_roll = isinstance(v, PoseBall) and v.roll_free
+            free_roll = isinstance(getattr(v, "volume", v), PoseBall) and v.roll_free
             self.coords += [
                 (i, j, span[j], free_roll and j == 5)
                 for j in range(v.num_parameters)
