@@ -159,3 +159,15 @@ def test_bad_redundancy_is_one_line(tmp_path):
                 "robot:\n", "robot:\n  redundancy: {joint: joint_a1, tolerance_deg: 5}\n"
             )
         )
+
+
+def test_check_result_rederives_the_band(stand_runs, tmp_path):
+    """The free result passes the check of its own scenario, and fails that of the pinned
+    one (same volumes and seed chain, a band of zero) at the via-points it moved."""
+    pinned, free, runs = stand_runs
+    runs["free"].save(tmp_path)
+    assert dr.testing.check_result(free, tmp_path).ok
+    report = dr.testing.check_result(pinned, tmp_path)
+    moved = [p.index for p in runs["free"].via_points if abs(p.u[-1]) > 1e-9]
+    flagged = [v.index for v in report.via_points if "beyond its band" in v.why]
+    assert flagged == moved and moved

@@ -206,7 +206,11 @@ def solid_of(shape):
     if isinstance(shape, Ellipsoid):
         return _ellipsoid_polytope(shape.a(), shape.b(), shape.c())
     if isinstance(shape, (Mesh, Convex)):
-        hull = shape.GetConvexHull()
+        try:
+            hull = shape.GetConvexHull()
+        except RuntimeError as error:  # a format Drake cannot read, a flat mesh
+            first = str(error).strip().splitlines()[0] if str(error).strip() else "failed"
+            raise ModelError(f"its convex hull cannot be computed: {first}") from None
         vertices = np.array([hull.vertex(i) for i in range(hull.num_vertices())])
         return PolytopeSolid(vertices)
     return None

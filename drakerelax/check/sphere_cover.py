@@ -177,7 +177,10 @@ def shape_spheres(shape, tolerance, where):
 
     if isinstance(shape, Sphere):
         return np.zeros((1, 3)), np.array([shape.radius()])
-    solid = solid_of(shape)
+    try:
+        solid = solid_of(shape)
+    except ModelError as error:
+        raise ModelError(f"robot.model: collision geometry {where}: {error}") from None
     if solid is None:
         raise ModelError(
             f"robot.model: collision geometry {where} is a {type(shape).__name__}; the "

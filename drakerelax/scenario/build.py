@@ -2,12 +2,8 @@
 settings, checked, as a :class:`Scenario`; and the loaders of files and bundled names.
 """
 
-import copy
-import dataclasses
 import logging
 import math
-import re
-import typing
 import warnings
 from pathlib import Path
 
@@ -18,51 +14,14 @@ from drakerelax.check.limits import BOUND_KINDS, check_required, unchecked_bound
 from drakerelax.errors import DrakeRelaxError, ModelError, ScenarioError, vector3
 from drakerelax.evaluation.costs import COSTS
 from drakerelax.limits import MAX_SAMPLES, MIN_JOINT_LIMIT, one_line, quote
-from drakerelax.motion import MOTION_LAW_TYPES
 from drakerelax.robot import PACKAGE_NAME, Robot, models_dir, resolve_model
 from drakerelax.robot.obstacles import check_names, obstacle
+from drakerelax.scenario.path import _one_of, build_motion_law, build_volumes
+from drakerelax.scenario.placement import build_base_region, check_placement
 from drakerelax.scenario.schema import ClearanceSpec, OptimizerSpec
 from drakerelax.scenario.settings import check_optimizer
-from drakerelax.scenario.shorthands import expand
+from drakerelax.scenario.sweep import check_sweep, sweep_variants  # noqa: F401 (batch's import)
 from drakerelax.scenario.yaml_checks import load_spec, parse_spec
-from drakerelax.volumes import VOLUME_TYPES
-
-
-def _one_of(spec, where):
-    chosen = [f.name for f in dataclasses.fields(spec) if getattr(spec, f.name) is not None]
-    if len(chosen) != 1:
-        names = ", ".join(f.name for f in dataclasses.fields(spec))
-        raise ScenarioError(
-            f"{where}: set exactly one of {names}"
-            + (f" (got {', '.join(chosen)})" if chosen else "")
-        )
-    return chosen[0], getattr(spec, chosen[0])
-
-
-def build_volumes(spec):
-    for i, entry in enumerate(spec.path):
-        _one_of(entry, f"path[{i}]")  # before a shorthand hides a second key
-    volumes = []
-    for i, entry in enumerate(expand(spec).path):
-        kind, values = _one_of(entry, f"path[{i}]")
-        try:
-            # Each *Spec's fields are its volume class's constructor arguments.
-            arguments = {f.name: getattr(values, f.name) for f in dataclasses.fields(values)}
-            volumes.append(VOLUME_TYPES[kind](**arguments))
-        except DrakeRelaxError as error:
-            raise ScenarioError(f"path[{i}].{error}") from None
-    if len(volumes) < 2:
-        raise ScenarioError(f"path: needs at least 2 via-volumes, got {len(volumes)}")
-    return volumes
-
-
-def build_motion_law(spec):
-    kind, values = _one_of(spec.motion_law, "motion_law")
-    try:
-        # An s_curve law comes unbound: the evaluator gives it the nominal path length.
-        return MOTION_LAW_TYPES[kind].from_spec(values)
-    except DrakeRelaxError as error:
-        raise ScenarioError(str(error)) from None
 
 
 def build_robot(spec, base_dir):
@@ -173,140 +132,6 @@ def build_home(spec, robot):
 
 def _vec3(v, where):
     return vector3(v, where, ScenarioError)
-
-
-#: The objectives of the placement search (drakerelax.search.placement).
-PLACEMENT_OBJECTIVES = ("cost", "min_duration", "both")
-#: At most this many placement samples, and sweep values, per file.
-MAX_PLACEMENT_SAMPLES = 4096
-MAX_SWEEP_VALUES = 1000
-
-
-def build_base_region(spec):
-    """``robot.base_region`` checked: (position_min, position_max, yaw_deg) as arrays, or
-    None."""
-    region = spec.robot.base_region
-    if region is None:
-        return None
-    low = _vec3(region.position_min, "robot.base_region.position_min")
-    high = _vec3(region.position_max, "robot.base_region.position_max")
-    for k in np.flatnonzero(low > high):
-        raise ScenarioError(
-            f"robot.base_region.position_min: {'xyz'[k]} = {low[k]:g} m is above "
-            f"position_max's {high[k]:g} m"
-        )
-    yaw = np.asarray(region.yaw_deg, float)
-    if yaw.shape != (2,):
-        raise ScenarioError(
-            f"robot.base_region.yaw_deg: expected [min, max], got {len(region.yaw_deg)} numbers"
-        )
-    if not (-180.0 <= yaw[0] <= yaw[1] <= 180.0):
-        raise ScenarioError(
-            f"robot.base_region.yaw_deg: need -180 ≤ min ≤ max ≤ 180, got [{yaw[0]:g}, {yaw[1]:g}]"
-        )
-    return low, high, yaw
-
-
-def check_placement(spec):
-    """``placement`` checked (it needs ``robot.base_region``); the spec or None."""
-    p = spec.placement
-    if p is None:
-        return None
-    if spec.robot.base_region is None:
-        raise ScenarioError("placement: needs robot.base_region (where the base may stand)")
-    if p.objective not in PLACEMENT_OBJECTIVES:
-        raise ScenarioError(
-            f"placement.objective: unknown objective '{p.objective}' "
-            f"(known: {', '.join(PLACEMENT_OBJECTIVES)})"
-        )
-    if not 1 <= p.samples <= MAX_PLACEMENT_SAMPLES:
-        raise ScenarioError(
-            f"placement.samples: must be in [1, {MAX_PLACEMENT_SAMPLES}], got {p.samples}"
-        )
-    if p.max_evaluations < 1:
-        raise ScenarioError(f"placement.max_evaluations: must be ≥ 1, got {p.max_evaluations}")
-    if not 0 <= p.refine_rounds <= 20:
-        raise ScenarioError(f"placement.refine_rounds: must be in [0, 20], got {p.refine_rounds}")
-    return p
-
-
-_KEY_PART = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
-
-
-def _sweep_target(spec, key):
-    """The dataclass holding the field that ``key`` names, the field's name, its type."""
-    node, parts = spec, key.split(".") if key else [""]
-    for depth, part in enumerate(parts):
-        match = _KEY_PART.fullmatch(part)
-        if match is None:
-            raise ScenarioError(f"sweep.key: {quote(key)} is not a dotted key (a.b[0].c)")
-        name, indices = match.group(1), [int(i) for i in re.findall(r"\d+", match.group(2))]
-        if not dataclasses.is_dataclass(node) or name not in {
-            f.name for f in dataclasses.fields(node)
-        }:
-            where = ".".join(parts[:depth]) or "the scenario"
-            raise ScenarioError(f"sweep.key: {quote(key)}: {where} has no key '{name}'")
-        if depth == len(parts) - 1 and not indices:
-            hint = typing.get_type_hints(type(node))[name]
-            return node, name, hint
-        node = getattr(node, name)
-        for i in indices:
-            if not isinstance(node, list) or i >= len(node):
-                raise ScenarioError(f"sweep.key: {quote(key)}: no entry [{i}] in {name}")
-            node = node[i]
-        if node is None:
-            raise ScenarioError(f"sweep.key: {quote(key)}: {part} is not set in this file")
-    raise ScenarioError(f"sweep.key: {quote(key)} names a list entry, not a value")
-
-
-def check_sweep(spec):
-    """``sweep`` checked: the key names a number (``values``) or a list of numbers
-    (``vectors``) of this file; the spec or None."""
-    sweep = spec.sweep
-    if sweep is None:
-        return None
-    if not sweep.key:
-        raise ScenarioError("sweep.key: missing (e.g. motion_law.trapezoidal.duration)")
-    _, name, hint = _sweep_target(spec, sweep.key)
-    if typing.get_origin(hint) is typing.Union:  # Optional[X]: X
-        hint = next(a for a in typing.get_args(hint) if a is not type(None))
-    vector = typing.get_origin(hint) is list
-    given = sweep.vectors if vector else sweep.values
-    other = "values" if vector else "vectors"
-    if (sweep.vectors if not vector else sweep.values) or not given:
-        raise ScenarioError(
-            f"sweep.{'vectors' if vector else 'values'}: needed for {sweep.key} "
-            f"({'a list' if vector else 'a number'}; leave sweep.{other} out)"
-        )
-    if hint not in (float, int) and not vector:
-        raise ScenarioError(f"sweep.key: {sweep.key} is not a number or a list of numbers")
-    if len(given) > MAX_SWEEP_VALUES:
-        raise ScenarioError(f"sweep: {len(given)} values; at most {MAX_SWEEP_VALUES} are allowed")
-    if hint is int and any(v != int(v) for v in given):
-        raise ScenarioError(f"sweep.values: {sweep.key} takes whole numbers")
-    return sweep
-
-
-def sweep_variants(spec):
-    """The scenarios of a file's ``sweep``: ``[(label, spec), ...]``, one per value, each
-    without the sweep; ``[(None, spec)]`` for a file without one."""
-    sweep = check_sweep(spec)
-    if sweep is None:
-        return [(None, spec)]
-    variants = []
-    for value in sweep.vectors or sweep.values:
-        variant = copy.deepcopy(spec)
-        variant.sweep = None
-        node, name, hint = _sweep_target(variant, sweep.key)
-        if isinstance(value, list):
-            value = [float(v) for v in value]
-            text = "[" + ",".join(f"{v:g}" for v in value) + "]"
-        else:
-            value = int(value) if hint is int else float(value)
-            text = f"{value:g}"
-        setattr(node, name, value)
-        variants.append((f"{sweep.key}={text}", variant))
-    return variants
 
 
 class Scenario:

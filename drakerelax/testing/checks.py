@@ -171,6 +171,18 @@ def _violation_finding(v):
     )
 
 
+def _outside_band(volume, q):
+    """Words when a redundant arm's joint (robot.redundancy) left its band, or ""."""
+    offset = q[volume.joint_index] - volume.centre
+    if volume.lower[-1] - 1e-9 <= offset <= volume.upper[-1] + 1e-9:
+        return ""
+    return (
+        f"{volume.joint_name} is {offset:+.6g} rad from the seed chain's "
+        f"{volume.centre:.6g} rad, beyond its band [{volume.lower[-1]:.6g}, "
+        f"{volume.upper[-1]:.6g}] (robot.redundancy)"
+    )
+
+
 def check_result(scenario, out_dir, require=None):
     """Re-derive a saved result from its files and the robot model.
 
@@ -266,6 +278,8 @@ def check_result(scenario, out_dir, require=None):
         why = volume.why_outside(robot.tool_pose(q_i))
         if not why and not robot.within_position_limits(q_i, tol=1e-9):
             why = "its q is outside the joint position limits"
+        if not why and getattr(volume, "joint_index", None) is not None:
+            why = _outside_band(volume, q_i)
         via.append(ViaPointCheck(int(point["index"]), time, q_i, not why, why))
         if why:
             findings.append(
