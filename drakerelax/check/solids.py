@@ -112,8 +112,13 @@ class PolytopeSolid:
         self.key = key if key is not None else ("hull", vertices[hull.vertices])
         self.excess = 0.0
 
-    def signed(self, p):
-        return np.min(self.offsets - p @ self.normals.T, axis=1)
+    def signed(self, p, chunk=4096):
+        # In chunks: points × facets at once would be gigabytes on a fine octree level.
+        out = np.empty(len(p))
+        for start in range(0, len(p), chunk):
+            block = p[start : start + chunk]
+            out[start : start + chunk] = np.min(self.offsets - block @ self.normals.T, axis=1)
+        return out
 
     def closest(self, p, chunk=256):
         out = np.empty_like(p)
