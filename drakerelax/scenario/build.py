@@ -17,10 +17,19 @@ from drakerelax.limits import MAX_SAMPLES, MIN_JOINT_LIMIT, one_line, quote
 from drakerelax.robot import PACKAGE_NAME, Robot, models_dir, resolve_model
 from drakerelax.robot.obstacles import check_names, obstacle
 from drakerelax.scenario.path import _one_of, build_motion_law, build_volumes
-from drakerelax.scenario.placement import build_base_region, check_placement
+from drakerelax.scenario.placement import (  # noqa: F401 (the constants: build's names)
+    MAX_PLACEMENT_SAMPLES,
+    PLACEMENT_OBJECTIVES,
+    build_base_region,
+    check_placement,
+)
 from drakerelax.scenario.schema import ClearanceSpec, OptimizerSpec
 from drakerelax.scenario.settings import check_optimizer
-from drakerelax.scenario.sweep import check_sweep, sweep_variants  # noqa: F401 (batch's import)
+from drakerelax.scenario.sweep import (  # noqa: F401 (batch imports them from here)
+    MAX_SWEEP_VALUES,
+    check_sweep,
+    sweep_variants,
+)
 from drakerelax.scenario.yaml_checks import load_spec, parse_spec
 
 
