@@ -49,17 +49,19 @@ def _check_arguments(args):
 
 
 def main(argv=None):
-    startup.imports_done()
+    # Until the try below, a Ctrl-C is still startup's (exit 130, no traceback): parsing
+    # the arguments and installing the handlers must not open a window without either.
     args = build_parser().parse_args(argv)
     received, restore = _interrupt_on_signals()
     try:
+        startup.imports_done()
         _check_arguments(args)
         out = getattr(args, "out", None)
         from drakerelax.io import output_lock
 
         with output_lock(out) if out else contextlib.nullcontext():
             code = args.func(args)
-        if received:
+        if received and code != 130:  # 130: the command said what it kept itself (batch)
             print(
                 f"drakerelax: interrupted ({received[0]}): the best result found so far "
                 "was saved" + (f" to {Path(out).resolve()}" if out else ""),

@@ -14,22 +14,17 @@ import hashlib
 import io
 import os
 import tempfile
-from pathlib import Path
 
 import numpy as np
 
-#: The environment variable that overrides the cache folder.
-CACHE_ENV = "DRAKERELAX_CACHE_DIR"
-
 
 def cache_dir(kind):
-    """The cache folder of one kind of entry (``spheres``, ...); not created here."""
-    root = os.environ.get(CACHE_ENV)
-    if not root:
-        import platformdirs
+    """The cache folder of one kind of entry (``spheres``, ...); not created here. The
+    root is the meshes' (:func:`drakerelax.robot.mesh_cache.cache_dir`), one folder for
+    everything drakerelax caches."""
+    from drakerelax.robot.mesh_cache import cache_dir as root
 
-        root = platformdirs.user_cache_dir("drakerelax")
-    return Path(root).expanduser() / kind
+    return root() / kind
 
 
 def content_key(*parts):

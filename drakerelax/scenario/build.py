@@ -1,146 +1,49 @@
-"""Building the problem from the schema values: robot, via-volumes, motion law, cost and
-settings, checked, as a :class:`Scenario`; and the loaders of files and bundled names.
+"""The problem built from the schema values, as a :class:`Scenario` (the robot, the
+via-volumes and the motion law come from :mod:`build_robot`, :mod:`build_volumes` and
+:mod:`build_law`), and the loaders of files and bundled names.
 """
 
 import logging
-import math
 import warnings
 from pathlib import Path
 
-import numpy as np
-from pydrake.math import RigidTransform, RollPitchYaw
-
 from drakerelax.check.limits import BOUND_KINDS, check_required, unchecked_bounds
-from drakerelax.errors import DrakeRelaxError, ModelError, ScenarioError, vector3
+from drakerelax.errors import DrakeRelaxError, ScenarioError
 from drakerelax.evaluation.costs import COSTS
-from drakerelax.limits import MAX_SAMPLES, MIN_JOINT_LIMIT, one_line, quote
-from drakerelax.robot import PACKAGE_NAME, Robot, models_dir, resolve_model
-from drakerelax.robot.obstacles import check_names, obstacle
-from drakerelax.scenario.path import _one_of, build_motion_law, build_volumes
-from drakerelax.scenario.placement import (  # noqa: F401 (the constants: build's names)
+from drakerelax.limits import one_line, quote
+from drakerelax.robot import PACKAGE_NAME, models_dir
+from drakerelax.scenario.build_law import build_motion_law, check_samples
+from drakerelax.scenario.build_robot import (  # noqa: F401 - the bounds, re-exported
     MAX_PLACEMENT_SAMPLES,
     PLACEMENT_OBJECTIVES,
     build_base_region,
+    build_clearance,
+    build_home,
+    build_robot,
     check_placement,
 )
-from drakerelax.scenario.schema import ClearanceSpec, OptimizerSpec
+from drakerelax.scenario.build_volumes import build_volumes
+from drakerelax.scenario.describe import scenario_repr
+from drakerelax.scenario.schema import OptimizerSpec
 from drakerelax.scenario.settings import check_optimizer
-from drakerelax.scenario.sweep import (  # noqa: F401 (batch imports them from here)
-    MAX_SWEEP_VALUES,
-    check_sweep,
-    sweep_variants,
-)
+from drakerelax.scenario.sweep import MAX_SWEEP_VALUES, check_sweep, sweep_variants
 from drakerelax.scenario.yaml_checks import load_spec, parse_spec
 
-
-def build_robot(spec, base_dir):
-    r = spec.robot
-    if not r.model:
-        raise ScenarioError("robot.model: missing (a file path or package:// URL)")
-    if not r.tool_frame:
-        raise ScenarioError("robot.tool_frame: missing")
-    X_WB = RigidTransform(
-        RollPitchYaw(np.radians(_vec3(r.base_rpy_deg, "robot.base_rpy_deg"))),
-        _vec3(r.base_position, "robot.base_position"),
-    )
-    try:
-        try:
-            robot = Robot(
-                resolve_model(r.model, base_dir),
-                r.tool_frame,
-                r.base_frame,
-                X_WB=X_WB,
-                # With redundancy the closed form is that of the arm with the joint
-                # locked: robot.redundancy checks an "analytic" (scenario/redundancy.py).
-                ik="auto" if r.redundancy is not None and r.ik == "analytic" else r.ik,
-                obstacles=build_obstacles(spec),
-                sphere_tolerance=r.sphere_tolerance,
-            )
-        except RuntimeError as error:  # Drake's own checks, past the parser
-            first = str(error).strip().splitlines()[0] if str(error).strip() else "failed"
-            raise ModelError(
-                f"robot.model: cannot build the robot: {one_line(first, 150)}"
-            ) from None
-        _check_model_limits(robot)
-        if r.acceleration_limits is not None:
-            robot.acceleration_limits = _joint_limits(
-                robot, "robot.acceleration_limits", r.acceleration_limits
-            )
-        if r.jerk_limits is not None:
-            robot.jerk_limits = _joint_limits(robot, "robot.jerk_limits", r.jerk_limits)
-        # No q_seed: None, and the Scenario picks the IK branch (drakerelax.scenario.seed).
-        q_seed = robot.check_joint_vector("robot.q_seed", r.q_seed) if r.q_seed else None
-    except DrakeRelaxError as error:
-        raise ScenarioError(str(error)) from None
-    if q_seed is not None and not robot.within_position_limits(q_seed):
-        raise ScenarioError("robot.q_seed: outside the joint position limits")
-    return robot, q_seed
-
-
-def build_obstacles(spec):
-    """The checked obstacles of ``environment`` (one-line errors naming the entry)."""
-    obstacles = []
-    for i, entry in enumerate(spec.environment):
-        kind, values = _one_of(entry, f"environment[{i}]")
-        obstacles.append(obstacle(kind, values, f"environment[{i}].{kind}"))
-    check_names(obstacles)
-    return obstacles
-
-
-def build_clearance(spec):
-    """The clearance to keep: the scenario's, or the default when it has obstacles (None
-    when it has neither)."""
-    if spec.clearance is None:
-        return ClearanceSpec() if spec.environment else None
-    c = spec.clearance
-    if not (math.isfinite(c.min_distance) and 0 <= c.min_distance <= 10):
-        raise ScenarioError(f"clearance.min_distance: must be in [0, 10] m, got {c.min_distance}")
-    return c
-
-
-def _joint_limits(robot, key, values):
-    """A per-joint limit vector: positive, finite, and not below MIN_JOINT_LIMIT."""
-    values = robot.check_joint_vector(key, values, positive=True)
-    if np.any(values < MIN_JOINT_LIMIT):
-        bad = int(np.flatnonzero(values < MIN_JOINT_LIMIT)[0])
-        raise ScenarioError(
-            f"{key}: value for joint {robot.joint_names[bad]} must be at least "
-            f"{MIN_JOINT_LIMIT:g}, got {values[bad]:g}"
-        )
-    return values
-
-
-def _check_model_limits(robot):
-    """The model's own limits: lower ≤ upper, velocity limits not vanishingly small."""
-    names = robot.joint_names
-    for k in np.flatnonzero(~(robot.position_lower <= robot.position_upper)):
-        raise ModelError(f"robot.model: joint {names[k]}: lower position limit above the upper")
-    for key, limits in (
-        ("velocity", robot.velocity_limits),
-        ("acceleration", robot.acceleration_limits),
-    ):
-        for k in np.flatnonzero(~(limits >= MIN_JOINT_LIMIT)):
-            raise ModelError(
-                f"robot.model: joint {names[k]}: {key} limit {limits[k]:g} is below "
-                f"{MIN_JOINT_LIMIT:g}"
-            )
-
-
-def build_home(spec, robot):
-    """``robot.home`` as a joint vector within the position limits, or None."""
-    if spec.robot.home is None:
-        return None
-    try:
-        home = robot.check_joint_vector("robot.home", spec.robot.home)
-    except DrakeRelaxError as error:
-        raise ScenarioError(str(error)) from None
-    if not robot.within_position_limits(home):
-        raise ScenarioError("robot.home: outside the joint position limits")
-    return home
-
-
-def _vec3(v, where):
-    return vector3(v, where, ScenarioError)
+__all__ = [
+    "MAX_PLACEMENT_SAMPLES",
+    "MAX_SWEEP_VALUES",
+    "PLACEMENT_OBJECTIVES",
+    "Scenario",
+    "build_motion_law",
+    "build_robot",
+    "build_volumes",
+    "bundled_scenario",
+    "check_samples",
+    "load_scenario",
+    "scenario_from_yaml",
+    "scenario_path",
+    "sweep_variants",
+]
 
 
 class Scenario:
@@ -199,12 +102,18 @@ class Scenario:
         self._choose_seed()
         self._redundancy(spec.robot.redundancy, spec.robot.ik)
 
+    __repr__ = scenario_repr
+
     def _bounds(self, require):
         #: Bounds that no joint has (["acceleration"] for a URDF without the scenario's
         #: robot.acceleration_limits): the result is not checked against them, and says so.
         self.unchecked = unchecked_bounds(self.robot)
         #: ``feasibility.require``: bounds that must be checked (unchecked: an error).
         self.require = check_required(require, self.unchecked)
+
+    def require_every_bound(self, where="--strict"):
+        """Raise ScenarioError (naming ``where``) when any joint bound is unchecked."""
+        check_required(BOUND_KINDS, self.unchecked, where)
 
     def _redundancy(self, spec, ik="auto"):
         #: One line on a redundant arm's searched joint (robot.redundancy), or None.
@@ -216,10 +125,6 @@ class Scenario:
                 self.robot, self.volumes, self.q_seed, spec, ik
             )
 
-    def require_every_bound(self, where="--strict"):
-        """Raise ScenarioError (naming ``where``) when any joint bound is unchecked."""
-        check_required(BOUND_KINDS, self.unchecked, where)
-
     def _choose_seed(self):
         """Without ``robot.q_seed``: the cheapest IK branch that completes the chain."""
         self.seed_choice = self.seed_note = None
@@ -228,8 +133,9 @@ class Scenario:
         from drakerelax.scenario.seed import choose_branch, seed_branches
 
         branches = seed_branches(
-            self.robot, self.volumes, self.motion_law, self.cost, self.sample_rate_hz
-        )
+            self.robot, self.volumes, self.motion_law, self.cost, self.sample_rate_hz,
+            getattr(self, "clearance", None),
+        )  # fmt: skip
         robot = self.robot
         best = choose_branch(branches, robot.position_lower, robot.position_upper)
         self.seed_choice = best
@@ -317,16 +223,6 @@ class Scenario:
         return self
 
 
-def check_samples(duration, sample_rate_hz):
-    """Raise ScenarioError when one trajectory would have more than MAX_SAMPLES samples."""
-    samples = duration * sample_rate_hz
-    if not samples <= MAX_SAMPLES:
-        raise ScenarioError(
-            f"sample_rate_hz: {sample_rate_hz:g} Hz × {duration:g} s = {samples:.4g} samples "
-            f"per trajectory; at most {MAX_SAMPLES:,} are allowed"
-        )
-
-
 def _quietly(load):
     """Run ``load()``; numerical warnings reach the user only for an accepted input."""
     with warnings.catch_warnings(record=True) as caught:
@@ -378,9 +274,7 @@ def scenario_path(name):
     path = Path(text).expanduser()
     if path.is_file() or path.suffix or "/" in text or "\\" in text:
         return path
-    if (models_dir() / "scenarios" / f"{text}.yaml").is_file():
-        return bundled_scenario(text)
-    return path
+    return bundled_scenario(text)  # a bare name: a bundled scenario, or the list of them
 
 
 def scenario_from_yaml(text, base_dir="."):
@@ -393,5 +287,8 @@ def bundled_scenario(name):
     path = models_dir() / "scenarios" / f"{name}.yaml"
     if not path.is_file():
         available = sorted(p.stem for p in (models_dir() / "scenarios").glob("*.yaml"))
-        raise ScenarioError(f"no bundled scenario '{name}' (available: {', '.join(available)})")
+        raise ScenarioError(
+            f"{quote(str(name))}: no such file, and no bundled scenario of that name "
+            f"(bundled: {', '.join(available)})"
+        )
     return path
