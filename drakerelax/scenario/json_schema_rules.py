@@ -60,6 +60,10 @@ RULES = {
     "ToolSpec.name": _NAME,
     "ToolSpec.xyz": _VEC3,
     "ToolSpec.rpy_deg": _VEC3,
+    "RobotSpec.sphere_tolerance": {"minimum": 1e-4, "maximum": 1.0},
+    "RedundancySpec.joint": _NAME,
+    "RedundancySpec.tolerance_deg": {"minimum": 0, "maximum": 180},
+    "FeasibilitySpec.require": {"items": {"enum": ["position", "velocity", "acceleration"]}},
     "BaseRegionSpec.position_min": _VEC3,
     "BaseRegionSpec.position_max": _VEC3,
     "BaseRegionSpec.yaw_deg": {
@@ -142,6 +146,7 @@ REQUIRED = {
     "ScenarioSpec": ("robot", "path", "motion_law"),
     "RobotSpec": ("model",),  # and tool_frame or tool: the loader says so
     "ToolSpec": ("parent",),
+    "RedundancySpec": ("joint",),
     "BaseRegionSpec": ("position_min", "position_max"),
     "TruncatedConeSpec": ("apex", "nominal", "distance_tolerance", "angle_tolerance_deg"),
     "PoseBallSpec": ("position",),

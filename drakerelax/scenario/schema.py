@@ -40,6 +40,16 @@ class ToolSpec:
 
 
 @dataclass
+class RedundancySpec:
+    """``robot.redundancy``: a redundant arm's self-motion as search coordinates. The
+    joint's value at each via-point becomes one more coordinate, within ±tolerance_deg
+    of its value in the seed chain (and its limits); IK solves the other joints."""
+
+    joint: str = ""  #: the joint's name in the model
+    tolerance_deg: float = 0.0  #: how far (°) it may move from the seed chain's value
+
+
+@dataclass
 class RobotSpec:
     """The robot and its IK branch."""
 
@@ -57,6 +67,11 @@ class RobotSpec:
     base_position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     base_rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     base_region: Optional[BaseRegionSpec] = None  #: placement search: where the base may go
+    # The clearance check's spheres for collision shapes that are not spheres (boxes,
+    # cylinders, meshes) reach at most this far beyond them; hand-placed spheres stay.
+    sphere_tolerance: float = 0.01  #: m: generated collision spheres reach at most this beyond
+    #: a 7-joint arm: one joint's value per via-point is searched (RedundancySpec)
+    redundancy: Optional[RedundancySpec] = None
 
 
 @dataclass
@@ -215,6 +230,15 @@ class SweepSpec:
 
 
 @dataclass
+class FeasibilitySpec:
+    """``feasibility``: bounds the result must be checked against. A bound that no joint
+    has (no URDF carries acceleration limits) is otherwise only reported as
+    ``unchecked``; named here, it is an error."""
+
+    require: list[str] = field(default_factory=list)  #: position, velocity, acceleration
+
+
+@dataclass
 class ScenarioSpec:
     name: str = "scenario"
     robot: RobotSpec = field(default_factory=RobotSpec)
@@ -227,3 +251,4 @@ class ScenarioSpec:
     clearance: Optional[ClearanceSpec] = None  #: default with obstacles: 0.05 m, self too
     placement: Optional[PlacementSpec] = None  #: search the base pose in robot.base_region
     sweep: Optional[SweepSpec] = None  #: batch files: one task per value (drakerelax batch)
+    feasibility: Optional[FeasibilitySpec] = None  #: bounds that must be checked
