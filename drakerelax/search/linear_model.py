@@ -229,6 +229,7 @@ def finite_difference_model(search, base):
         chunk = evaluator.chunk
         for first in range(0, len(path), chunk):
             part = path[first : first + chunk]
+            search.run.check_time()  # a budget ends within a chunk of the Jacobian
             evaluated = evaluator.evaluate_many(
                 [u for _, u in part], base=base, return_exceptions=True
             )

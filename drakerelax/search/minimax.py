@@ -186,7 +186,7 @@ class _Minimax:
             else:
                 delta *= settings.shrink  # the same Jacobian, a smaller box
             run.end_iteration()
-            w, history = settings.gain_window, run.history
+            w, history = settings.gain_window, run.costs
             colliding = current.clearance is not None and current.clearance.min() < 0
             if colliding:
                 window_start = len(history)  # restoring clearance: the cost may rise
@@ -212,7 +212,7 @@ class _Minimax:
                     self.fd_step *= settings.recovery_fd_factor
                 model, delta = None, settings.trust_region
                 self.lp.reset()
-                window_start = len(run.history)
+                window_start = len(run.costs)
         raise Stop(StopReason.ITERATIONS)
 
 

@@ -7,11 +7,11 @@ other costs, and the clearance restoration LP of a colliding start.
 import math
 
 import numpy as np
-from scipy.optimize import linprog, minimize
+from scipy.optimize import minimize
 
 from drakerelax.evaluation.costs import rms_joint_jerk
 from drakerelax.search.linear_model import CLEARANCE_BAND, peaks
-from drakerelax.search.warm_lp import WarmLP
+from drakerelax.search.warm_lp import WarmLP, linprog
 
 
 def step_constraints(space, law, model, current, delta):
