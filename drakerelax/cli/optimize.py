@@ -6,8 +6,10 @@ from pathlib import Path
 
 from drakerelax.cli.common import (
     SCENARIO_HELP,
+    STRICT_HELP,
     check_out_folder,
     envelope_line,
+    print_unchecked,
     print_violations,
     run_search,
 )
@@ -34,6 +36,26 @@ def add_parser(sub):
         "(its budget is optimizer.global_search.restarts and max_evaluations)",
     )
     opt.add_argument("--time-budget", type=float, default=None, help="wall-time budget, s")
+    opt.add_argument(
+        "--start",
+        default=None,
+        metavar="RESULT_DIR",
+        help="continue from a saved result (its parameters.json), also under a changed "
+        "scenario of the same shape",
+    )
+    opt.add_argument(
+        "--strategy",
+        default=None,
+        choices=["basin_hopping", "branches", "restarts", "cma"],
+        help="global method: its strategy (default: the file's optimizer.global_search.strategy)",
+    )
+    opt.add_argument(
+        "--max-evaluations",
+        type=int,
+        default=None,
+        help="evaluation budget of the method (global: over all its local runs)",
+    )
+    opt.add_argument("--seed", type=int, default=None, help="global method: its random seed")
     opt.add_argument("--out", default="out", help="output folder (default: ./out)")
     opt.add_argument(
         "--report",
@@ -47,6 +69,7 @@ def add_parser(sub):
         "(jerk-limited joint moves) in trajectory.csv, with a 'segment' column",
     )
     opt.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    opt.add_argument("--strict", action="store_true", help=STRICT_HELP)
     opt.set_defaults(func=run)
 
 
@@ -88,8 +111,11 @@ def run(args):
 
     check_out_folder(args.out)
     scenario = load_scenario(args.scenario)
+    if args.strict:
+        scenario.require_every_bound()
     if scenario.seed_note:
         print(scenario.seed_note, file=sys.stderr)
+    print_unchecked(scenario, sys.stderr)
     if scenario.placement is not None:
         return _optimize_placement(scenario, args)
     home = scenario.home
@@ -98,9 +124,24 @@ def run(args):
             "robot.home: needed for --with-approach (the rest configuration "
             "the approach starts from and the retract returns to)"
         )
-    _check_duration(scenario)
+    if args.start is None:
+        _check_duration(scenario)
+    options = {"start": args.start, "max_evaluations": args.max_evaluations}
+    if args.strategy is not None or args.seed is not None:
+        method = args.method or scenario.optimizer.method
+        if method != "global":
+            raise DrakeRelaxError(
+                "--strategy, --seed: options of the global method (--method global)"
+            )
+        options.update(strategy=args.strategy, seed=args.seed)
     result = run_search(
-        scenario, args.iterations, scenario.name, args.time_budget, args.method, args.quiet
+        scenario,
+        args.iterations,
+        scenario.name,
+        args.time_budget,
+        args.method,
+        args.quiet,
+        **options,
     )
     if args.with_approach:
         robot = scenario.robot

@@ -21,6 +21,9 @@ from drakerelax.robot.tool import add_tool
 
 #: Via-point IK solvers (``Robot.ik``, the scenario's ``robot.ik``).
 IK_SOLVERS = ("auto", "analytic", "drake")
+#: The default over-cover bound (m) of the collision spheres the clearance check
+#: generates for geometry that is not spheres (``robot.sphere_tolerance``).
+SPHERE_TOLERANCE_M = 0.01
 
 
 class Robot:
@@ -54,6 +57,9 @@ class Robot:
         (:mod:`drakerelax.robot.packages`).
     xacro_args : dict, optional
         The ``<xacro:arg>`` values of a ``.xacro`` model.
+    sphere_tolerance : float
+        How far (m) the clearance check's spheres may reach beyond a collision shape
+        that is not a sphere (:mod:`drakerelax.check.sphere_cover`).
     """
 
     def __init__(
@@ -68,6 +74,7 @@ class Robot:
         tool=None,
         packages=None,
         xacro_args=None,
+        sphere_tolerance=SPHERE_TOLERANCE_M,
     ):
         #: The model as loaded: a package:// URL or an absolute file path.
         self.model = resolve_model(model)
@@ -86,6 +93,8 @@ class Robot:
         if tool_frame is None and tool is None:
             raise ModelError("robot.tool_frame: missing (or give robot.tool)")
         self.tool_frame = self._frame("robot.tool_frame", tool_frame or tool.name)
+        #: m: the bound of generated collision spheres beyond the geometry they cover.
+        self.sphere_tolerance = _sphere_tolerance(sphere_tolerance)
         #: The scenario's obstacles (the model's own world-welded geometry comes too).
         self.obstacles = tuple(obstacles)
         add_obstacles(self.plant, self.obstacles)
@@ -146,6 +155,27 @@ class Robot:
     def analytic_ik_reason(self):
         """Why the arm has no closed-form IK (one line), or None when it has one."""
         return self._analytic()[1]
+
+    def locked_ik(self, joint_index):
+        """The closed form of this 7-joint arm with joint ``joint_index`` locked
+        (:mod:`drakerelax.robot.locked_ik`), or None when the other six do not qualify
+        (:meth:`locked_ik_reason` says why). Built once per joint, on first use."""
+        return self._locked(joint_index)[0]
+
+    def locked_ik_reason(self, joint_index):
+        """Why the arm with that joint locked has no closed form (one line), or None."""
+        return self._locked(joint_index)[1]
+
+    def _locked(self, joint_index):
+        cache = self.__dict__.setdefault("_locked_cache", {})
+        if joint_index not in cache:
+            from drakerelax.robot.locked_ik import locked_joint_ik
+
+            try:
+                cache[joint_index] = (locked_joint_ik(self, joint_index), None)
+            except ModelError as error:
+                cache[joint_index] = (None, str(error))
+        return cache[joint_index]
 
     def _analytic(self):
         if not hasattr(self, "_analytic_cache"):
@@ -306,3 +336,13 @@ def _collision_meshes(plant, scene_graph):
         for g in inspector.GetAllGeometryIds(Role.kProximity)
         if isinstance(inspector.GetShape(g), (Mesh, Convex))
     ]
+
+
+def _sphere_tolerance(value):
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ModelError("robot.sphere_tolerance: expected a number (m)") from None
+    if not 1e-4 <= value <= 1.0:
+        raise ModelError(f"robot.sphere_tolerance: must be in [0.0001, 1] m, got {value:g}")
+    return value

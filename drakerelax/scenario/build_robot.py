@@ -34,8 +34,11 @@ def build_robot(spec, base_dir):
                 r.tool_frame or None,
                 r.base_frame,
                 X_WB=X_WB,
-                ik=r.ik,
+                # With redundancy the closed form is that of the arm with the joint
+                # locked: robot.redundancy checks an "analytic" (scenario/redundancy.py).
+                ik="auto" if r.redundancy is not None and r.ik == "analytic" else r.ik,
                 obstacles=build_obstacles(spec),
+                sphere_tolerance=r.sphere_tolerance,
                 tool=build_tool(r.tool, base_dir),
                 packages=build_packages(r.packages, base_dir),
                 xacro_args=r.xacro_args,

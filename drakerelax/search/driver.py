@@ -14,16 +14,17 @@ import time
 from typing import NamedTuple
 
 from drakerelax.check.envelope import trajectory_envelope
-from drakerelax.check.limits import Feasibility
+from drakerelax.check.limits import Feasibility, unchecked_bounds, unchecked_note
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.evaluation.evaluator import Evaluator
 from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
-from drakerelax.search.core import Run, one_blas_thread
+from drakerelax.search.core import Run, one_blas_thread, relative_excess
 from drakerelax.search.global_search import global_search
 from drakerelax.search.minimax import minimax
 from drakerelax.search.motion_law import law_search
 from drakerelax.search.results import Result, via_points_of
 from drakerelax.search.rubber_band import RubberBandSettings, rubber_band
+from drakerelax.search.warm_start import evaluate_start, start_law, start_point
 
 
 class Method(NamedTuple):
@@ -82,6 +83,9 @@ def optimize(
     callback=None,
     progress=None,
     executor=None,
+    start=None,
+    speed_envelopes=True,
+    reserve_finish=False,
     **settings,
 ):
     """Relax the path of a scenario.
@@ -103,6 +107,18 @@ def optimize(
         ``progress(iterations_done, cost)``, for progress bars.
     executor : concurrent.futures.Executor, optional
         Where the ``global`` method runs its independent restarts (sequential without).
+    start : Result or str or Path, optional
+        Continue from this result (or result folder, its ``parameters.json``) instead
+        of the nominal path: its parameters projected into the scenario's volumes, its
+        IK solutions as warm starts, its law's nodes when the scenario optimises the law
+        (:mod:`drakerelax.search.warm_start`). The scenario may differ from the result's
+        (moved volumes, other tolerances, another duration) but not in shape.
+    speed_envelopes : bool
+        Compute the speed envelopes (toppra) of the final and the initial path (tens of
+        ms each; a replan in real time goes without).
+    reserve_finish : bool
+        End the search early enough that the result's own checks (its via-points by FK,
+        timed on the start's) fit in the time budget too.
     **settings
         Override the method's settings (the fields of its settings dataclass: e.g.
         ``initial_step``, ``repeat_moves`` for ``rubber_band``, ``max_evaluations`` for
@@ -156,7 +172,15 @@ def optimize(
     deadline = started + budget if budget else None
 
     evaluator = Evaluator.of(scenario)
-    initial = evaluator.initial()
+    notes = []
+    if start is None:
+        initial = evaluator.initial()
+    else:
+        point = start_point(start)
+        law_nodes = law_spec.nodes if law_spec is not None else 0
+        law = start_law(point, law_nodes, scenario.motion_law.duration)
+        initial, how = evaluate_start(evaluator, point, law, candidates=True, deadline=deadline)
+        notes.append(f"warm start from {point.source} ({how}): cost {initial.cost:.6g} here")
     initial_law = evaluator.motion_law  # an s_curve law is bound to the nominal path now
     law_history = None
     law_interrupted = False
@@ -183,10 +207,10 @@ def optimize(
     if start_note:
         logging.getLogger("drakerelax").warning(start_note)
 
-    def record(run, envelopes=False):
+    def record(run, envelopes=False, speed=False):
         return _result(
             scenario, method, evaluator, initial, initial_law, run, started, law_history,
-            final if envelopes else None,
+            final if envelopes else None, speed, initial_points,
         )  # fmt: skip
 
     def on_iteration(run):
@@ -195,7 +219,13 @@ def optimize(
         if callback:
             callback(record(run))
 
+    clock = time.perf_counter()
+    initial_points = via_points_of(scenario.robot, scenario.volumes, initial)
+    if reserve_finish and deadline is not None:
+        # The final via-points cost as much again, and the record about as much.
+        deadline -= 2.0 * (time.perf_counter() - clock)
     run = Run(initial, deadline, initial.feasibility.ok, on_iteration)
+    run.notes.extend(notes)
     if start_note:
         run.notes.append(start_note + "; the search frees it first")
     for note in start_notes(scenario, evaluator, initial):
@@ -206,7 +236,7 @@ def optimize(
     else:
         run.execute(function, evaluator, config)
     _never_worse(run, initial, final, scenario.units)
-    return record(run, envelopes=True)
+    return record(run, envelopes=True, speed=speed_envelopes)
 
 
 def _never_worse(run, start, final, units):
@@ -229,7 +259,8 @@ def _never_worse(run, start, final, units):
         + (f" ({still})" if still and not best_ok else "")
     )
     run.best = start
-    run.history[-1] = start.cost  # the last entry is what is returned
+    if run.history and start.feasibility.ok:
+        run.history[-1] = start.cost  # the last entry is what is returned
 
 
 def _collision_note(clearance, what):
@@ -259,7 +290,7 @@ def start_notes(scenario, evaluator, initial):
         notes.append(f"ik: Drake's InverseKinematics, not the closed form: {reason}")
     violations = initial.feasibility.violations
     if violations:
-        worst = max(violations, key=_excess)
+        worst = max(violations, key=relative_excess)
         notes.append(
             f"the nominal path is infeasible ({len(violations)} violation"
             f"{'s' if len(violations) > 1 else ''}); the worst: {worst}"
@@ -274,13 +305,6 @@ def start_notes(scenario, evaluator, initial):
     return notes
 
 
-def _excess(violation):
-    """How far a violation is beyond its bound, relative to it."""
-    if violation.kind == "collision":
-        return (violation.limit - violation.value) / max(abs(violation.limit), 1e-3)
-    return abs(violation.value) / max(abs(violation.limit), 1e-12) - 1.0
-
-
 def _envelope(robot, trajectory):
     """The speed envelope (toppra) of a trajectory; None when it cannot be computed."""
     try:
@@ -289,10 +313,22 @@ def _envelope(robot, trajectory):
         return None
 
 
-def _result(scenario, method, evaluator, initial, initial_law, run, started, law_history, final):
+def _result(
+    scenario,
+    method,
+    evaluator,
+    initial,
+    initial_law,
+    run,
+    started,
+    law_history,
+    final,
+    speed=True,
+    initial_points=None,
+):
     """The :class:`Result` of a run; with ``final`` (the final checks, for the finished
-    result), the clearance proof and the speed envelopes of the final and the initial
-    path too (≈ 30 ms each)."""
+    result), the clearance proof and (with ``speed``) the speed envelopes of the final
+    and the initial path too (≈ 30 ms each)."""
     robot, volumes, best = scenario.robot, scenario.volumes, run.best
     wall_time_s = time.perf_counter() - started
     envelopes = final is not None
@@ -308,11 +344,13 @@ def _result(scenario, method, evaluator, initial, initial_law, run, started, law
         method=method,
         cost_name=scenario.cost_name,
         units=scenario.units,
-        initial_cost=run.history[0],
+        initial_cost=initial.cost,
         cost=best.cost,
         history=list(run.history),
+        restoration_history=list(run.restoration_history),
         iterations=run.iterations,
         evaluations=evaluator.evaluations,
+        jacobians=evaluator.jacobians,
         wall_time_s=wall_time_s,
         trajectory=best.trajectory,
         via_points=via_points_of(robot, volumes, best),
@@ -320,16 +358,17 @@ def _result(scenario, method, evaluator, initial, initial_law, run, started, law
         duration_s=best.trajectory.duration,
         sample_rate_hz=scenario.sample_rate_hz,
         stopped_by=run.stopped_by,
-        notes=list(run.notes),
+        notes=list(run.notes) + scenario_notes(scenario, evaluator),
+        unchecked=list(_unchecked(scenario)),
         initial_trajectory=initial.trajectory,
-        initial_via_points=via_points_of(robot, volumes, initial),
+        initial_via_points=initial_points,
         initial_feasibility=initial_feasibility,
         motion_law=best.trajectory.motion_law,
         initial_motion_law=initial_law,
         motion_law_history=law_history,
         ik_solves=evaluator.ik_solves,
-        envelope=_envelope(robot, best.trajectory) if envelopes else None,
-        initial_envelope=_envelope(robot, initial.trajectory) if envelopes else None,
+        envelope=_envelope(robot, best.trajectory) if envelopes and speed else None,
+        initial_envelope=_envelope(robot, initial.trajectory) if envelopes and speed else None,
         clearance=clearance,
         initial_clearance=initial_clearance,
     )
@@ -341,6 +380,25 @@ def _final_check(evaluator, evaluation, scenario):
     if evaluator.clearance is None:
         return None, evaluation.feasibility
     return _final_clearance(evaluator, evaluation, scenario.sample_rate_hz)
+
+
+def _unchecked(scenario):
+    unchecked = getattr(scenario, "unchecked", None)
+    return unchecked_bounds(scenario.robot) if unchecked is None else unchecked
+
+
+def scenario_notes(scenario, evaluator):
+    """What a result says of the problem itself: the joint bounds it could not be
+    checked against, a redundant arm's searched joint, and the collision spheres
+    generated for the search."""
+    notes = [unchecked_note(kind) for kind in _unchecked(scenario)]
+    if getattr(scenario, "redundancy_note", None):
+        notes.append(scenario.redundancy_note)
+    if evaluator.clearance is not None:
+        note = evaluator.clearance.model.geometry.note()
+        if note:
+            notes.append(note)
+    return notes
 
 
 def _final_clearance(evaluator, evaluation, rate):

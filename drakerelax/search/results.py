@@ -77,7 +77,7 @@ class Result:
     units: str
     initial_cost: float
     cost: float
-    history: list  #: cost after each iteration, first the initial cost
+    history: list  #: best feasible cost after each iteration (first the initial cost)
     iterations: int
     evaluations: int
     wall_time_s: float
@@ -94,6 +94,8 @@ class Result:
     initial_motion_law: object = None  #: the scenario's law (bound to the nominal path)
     motion_law_history: list = None  #: case B: cost after each law-search sweep
     ik_solves: int = 0
+    #: Analytic Jacobians taken by minimax (each besides ``evaluations``).
+    jacobians: int = 0
     #: Speed envelopes (drakerelax.check.Envelope) of the final and the initial path
     #: under their laws; None on the intermediate results given to callbacks.
     envelope: object = None
@@ -107,6 +109,12 @@ class Result:
     initial_clearance: object = None
     #: What the search says of how it ran (e.g. a smooth model for a non-max cost).
     notes: list = field(default_factory=list)
+    #: Joint bounds that no model or scenario gave (e.g. ["acceleration"]): ``feasible``
+    #: says nothing of them.
+    unchecked: list = field(default_factory=list)
+    #: An infeasible start's restoration phase: ``{"cost", "violation"}`` of the best
+    #: path after each iteration before a feasible one was found (``history`` follows).
+    restoration_history: list = field(default_factory=list)
 
     @property
     def reduction(self):
@@ -129,7 +137,8 @@ class Result:
         return outputs.trajectory_csv(self)
 
     def save(self, out_dir):
-        """Write summary.json, trajectory.csv and via_points.json into ``out_dir``."""
+        """Write summary.json, trajectory.csv, via_points.json and parameters.json into
+        ``out_dir``."""
         return outputs.save(self, out_dir)
 
     def export(self, path, format="ros2", rate_hz=None, *, topic=None):

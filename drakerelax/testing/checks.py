@@ -33,7 +33,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from drakerelax.check.clearance import TOL_M as CLEARANCE_TOL_M
-from drakerelax.check.limits import check_limits
+from drakerelax.check.limits import check_limits, unchecked_bounds, unchecked_note
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.evaluation.costs import COSTS
 from drakerelax.io.read_result import check_cost_name, read_result
@@ -180,7 +180,19 @@ def _relative(value, reference):
     return f"{100 * (value / reference - 1):+.1f} %" if reference else "reported as 0"
 
 
-def check_result(scenario, out_dir):
+def _outside_band(volume, q):
+    """Words when a redundant arm's joint (robot.redundancy) left its band, or ""."""
+    offset = q[volume.joint_index] - volume.centre
+    if volume.lower[-1] - 1e-9 <= offset <= volume.upper[-1] + 1e-9:
+        return ""
+    return (
+        f"{volume.joint_name} is {offset:+.6g} rad from the seed chain's "
+        f"{volume.centre:.6g} rad, beyond its band [{volume.lower[-1]:.6g}, "
+        f"{volume.upper[-1]:.6g}] (robot.redundancy)"
+    )
+
+
+def check_result(scenario, out_dir, require=None):
     """Re-derive a saved result from its files and the robot model.
 
     Parameters
@@ -189,6 +201,10 @@ def check_result(scenario, out_dir):
         The scenario the result was planned for (a path or bundled name is loaded).
     out_dir : str or Path
         The folder with summary.json, trajectory.csv and via_points.json.
+    require : sequence of str, optional
+        Joint bounds (``position``, ``velocity``, ``acceleration``) that must be checked,
+        besides the scenario's ``feasibility.require``: one that no joint of the model
+        has is a finding (kind ``unchecked``); any other is a note.
 
     Returns
     -------
@@ -273,6 +289,8 @@ def check_result(scenario, out_dir):
         why = volume.why_outside(robot.tool_pose(q_i))
         if not why and not robot.within_position_limits(q_i, tol=1e-9):
             why = "its q is outside the joint position limits"
+        if not why and getattr(volume, "joint_index", None) is not None:
+            why = _outside_band(volume, q_i)
         via.append(ViaPointCheck(int(point["index"]), time, q_i, not why, why))
         if why:
             findings.append(
@@ -343,6 +361,15 @@ def check_result(scenario, out_dir):
         )
     if summary.get("feasible") is True and violations:
         notes.append("summary.json says feasible, the re-derived limits do not")
+    unchecked = unchecked_bounds(robot)  # from the model, not from summary.json
+    required = set(getattr(scenario, "require", None) or []) | set(require or [])
+    for kind in unchecked:
+        note = unchecked_note(kind)
+        notes.append(note)
+        if kind in required:
+            findings.append(Finding("unchecked", f"{note}; required", kind))
+    if "unchecked" in summary and sorted(summary["unchecked"]) != sorted(unchecked):
+        notes.append(f"summary.json says unchecked {summary['unchecked']}, the model {unchecked}")
     envelope_line, envelope_finding = envelope_check(robot, t[rows], q[rows], summary)
     if envelope_finding is not None:
         findings.append(envelope_finding)
@@ -368,4 +395,5 @@ def check_result(scenario, out_dir):
         findings=findings,
         notes=notes,
         verified=verified,
+        unchecked=unchecked,
     )
