@@ -134,7 +134,7 @@ def test_collision_meshes_are_said_to_be_convex_hulls(package, tmp_path):
     other part; the note is composed here on the robot's own mesh list)."""
     from types import SimpleNamespace
 
-    from drakerelax.search.driver import start_notes
+    from drakerelax.search.start_notes import start_notes
 
     xacro, resources = package
     scenario = dr.scenario_from_yaml(sweep_scenario(xacro, resources), base_dir=tmp_path)

@@ -18,12 +18,13 @@ from drakerelax.check.limits import Feasibility, unchecked_bounds, unchecked_not
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.evaluation.evaluator import Evaluator
 from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
-from drakerelax.search.core import Run, one_blas_thread, relative_excess
+from drakerelax.search.core import Run, one_blas_thread
 from drakerelax.search.global_search import global_search
 from drakerelax.search.minimax import minimax
 from drakerelax.search.motion_law import law_search
 from drakerelax.search.results import Result, via_points_of
 from drakerelax.search.rubber_band import RubberBandSettings, rubber_band
+from drakerelax.search.start_notes import start_notes
 from drakerelax.search.warm_start import evaluate_start, start_law, start_point
 
 
@@ -278,31 +279,6 @@ def _collision_note(clearance, what):
         f"{1e3 * clearance.distance[k]:.2f} mm, below its margin {1e3 * clearance.margin:.0f} mm "
         f"({against}), at t = {clearance.t[k]:.3f} s"
     )
-
-
-def start_notes(scenario, evaluator, initial):
-    """What a user should know before the search: the IK path when ``auto`` did not take
-    the closed form for a 6-joint arm, an infeasible nominal path with its worst
-    violation, and collision meshes that the final check sees as convex hulls."""
-    robot, notes = scenario.robot, []
-    if robot.ik == "auto" and robot.num_positions == 6 and robot.ik_solver == "drake":
-        reason = robot.analytic_ik_reason
-        notes.append(f"ik: Drake's InverseKinematics, not the closed form: {reason}")
-    violations = initial.feasibility.violations
-    if violations:
-        worst = max(violations, key=relative_excess)
-        notes.append(
-            f"the nominal path is infeasible ({len(violations)} violation"
-            f"{'s' if len(violations) > 1 else ''}); the worst: {worst}"
-        )
-    if evaluator.clearance is not None and robot.collision_meshes:
-        count = len(robot.collision_meshes)
-        notes.append(
-            f"clearance: {count} collision mesh{'es' if count > 1 else ''} "
-            f"({', '.join(robot.collision_meshes[:3])}{', ...' if count > 3 else ''}) are "
-            "checked as their convex hulls, as Drake's signed distances see them"
-        )
-    return notes
 
 
 def _envelope(robot, trajectory):
