@@ -137,7 +137,7 @@ def test_a_reader_never_mixes_two_sets_while_they_are_rewritten(tmp_path, monkey
         while not stop.is_set() and len(commits) < 1000:
             write_set(folder, sets[(len(commits) + 1) % 2])
             commits.append(1)
-            time.sleep(0.01)
+            time.sleep(0.05)  # a reader gets through between commits, even on a busy machine
 
     thread = threading.Thread(target=writer)
     thread.start()

@@ -56,7 +56,7 @@ MAX_JSON_BYTES = 16 * 1024 * 1024
 #: 17 digits are about 130 MB, the sample limit's worth.
 MAX_CSV_BYTES = 160 * 1024 * 1024
 #: How often a reader re-reads a set that is being rewritten, and how long it waits.
-READ_ATTEMPTS = 20
+READ_ATTEMPTS = 40
 READ_PAUSE_S = 0.05
 
 __all__ = [
@@ -107,12 +107,13 @@ class SavedResult:
 
 
 def seal(summary, texts):
-    """``summary`` with the set it belongs to: a fresh id and the SHA-256 of each other
-    file of ``texts`` (file name → text)."""
-    import uuid
-
+    """``summary`` with the set it belongs to: an id and the SHA-256 of each other file
+    of ``texts`` (file name → text)."""
     digests = {name: _sha256(text.encode()) for name, text in sorted(texts.items())}
-    return {**summary, SET_KEY: {"id": uuid.uuid4().hex, "sha256": digests}}
+    # The id is derived from the contents, so the same run saved twice writes the same
+    # files (reproducible), and two different sets never share an id.
+    set_id = _sha256("".join(digests.values()).encode())[:32]
+    return {**summary, SET_KEY: {"id": set_id, "sha256": digests}}
 
 
 def _sha256(data):

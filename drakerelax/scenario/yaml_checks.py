@@ -178,7 +178,9 @@ class _Reader:
         if not isinstance(node, yaml.ScalarNode) or node.tag not in _SCALAR_TAGS[tp]:
             raise ScenarioError(f"{where}: expected a {_type_name(tp)}, got {_shown(node)}")
         if tp is str:
-            if not node.value.isprintable():  # names go into files and robot programs
+            # Names go into files and robot programs: printable, no line break. A file
+            # path (``model``) is checked where it is opened.
+            if not node.value.isprintable() and not where.endswith("model"):
                 raise ScenarioError(
                     f"{where}: {quote(node.value)} holds a line break or a control character"
                 )
