@@ -34,14 +34,23 @@ def progress_bar(total, label, quiet=False):
     return update, bar.close
 
 
-def run_search(scenario, iterations, label, time_budget_s=None, method=None, quiet=False):
+def run_search(
+    scenario, iterations, label, time_budget_s=None, method=None, quiet=False, **options
+):
+    """``optimize`` with a progress bar; ``options``: its other keyword arguments
+    (``start``, a method's settings)."""
     from drakerelax.search import optimize
 
     total = iterations if iterations is not None else None
     update, close = progress_bar(total, label, quiet)
     try:
         return optimize(
-            scenario, method, iterations=iterations, time_budget_s=time_budget_s, progress=update
+            scenario,
+            method,
+            iterations=iterations,
+            time_budget_s=time_budget_s,
+            progress=update,
+            **options,
         )
     finally:
         close()
@@ -77,3 +86,18 @@ def check_out_folder(out):
     from drakerelax.io.targets import check_output_folder
 
     check_output_folder(out)
+
+
+#: The ``--strict`` flag of optimize and check.
+STRICT_HELP = (
+    "a joint bound that no joint has (acceleration limits, which no URDF carries) is an "
+    "error instead of a note (as feasibility.require in the file)"
+)
+
+
+def print_unchecked(scenario, stream):
+    """One stderr line per joint bound the result will not be checked against."""
+    from drakerelax.check.limits import unchecked_note
+
+    for kind in scenario.unchecked:
+        print(f"{scenario.name}: {unchecked_note(kind)}", file=stream)

@@ -6,8 +6,10 @@ from pathlib import Path
 
 from drakerelax.cli.common import (
     SCENARIO_HELP,
+    STRICT_HELP,
     check_out_folder,
     envelope_line,
+    print_unchecked,
     print_violations,
     run_search,
 )
@@ -27,10 +29,33 @@ def add_parser(sub):
         "--iterations",
         type=int,
         default=None,
-        help="iterations of the method: sweeps of rubber_band, SLP steps of "
-        "minimax (default: the file's)",
+        help="rubber_band: sweeps over all via-volumes (default: the file's "
+        "optimizer.iterations, 10); minimax: SLP steps at most (default: "
+        "optimizer.minimax.iterations, 500; it stops sooner when its trust region or its gain "
+        "falls below its floor, or at optimizer.minimax.max_evaluations); global: not taken "
+        "(its budget is optimizer.global_search.restarts and max_evaluations)",
     )
     opt.add_argument("--time-budget", type=float, default=None, help="wall-time budget, s")
+    opt.add_argument(
+        "--start",
+        default=None,
+        metavar="RESULT_DIR",
+        help="continue from a saved result (its parameters.json), also under a changed "
+        "scenario of the same shape",
+    )
+    opt.add_argument(
+        "--strategy",
+        default=None,
+        choices=["basin_hopping", "branches", "restarts", "cma"],
+        help="global method: its strategy (default: the file's optimizer.global_search.strategy)",
+    )
+    opt.add_argument(
+        "--max-evaluations",
+        type=int,
+        default=None,
+        help="evaluation budget of the method (global: over all its local runs)",
+    )
+    opt.add_argument("--seed", type=int, default=None, help="global method: its random seed")
     opt.add_argument("--out", default="out", help="output folder (default: ./out)")
     opt.add_argument(
         "--report",
@@ -44,6 +69,7 @@ def add_parser(sub):
         "(jerk-limited joint moves) in trajectory.csv, with a 'segment' column",
     )
     opt.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    opt.add_argument("--strict", action="store_true", help=STRICT_HELP)
     opt.set_defaults(func=run)
 
 
@@ -85,8 +111,11 @@ def run(args):
 
     check_out_folder(args.out)
     scenario = load_scenario(args.scenario)
+    if args.strict:
+        scenario.require_every_bound()
     if scenario.seed_note:
         print(scenario.seed_note, file=sys.stderr)
+    print_unchecked(scenario, sys.stderr)
     if scenario.placement is not None:
         return _optimize_placement(scenario, args)
     home = scenario.home
@@ -95,9 +124,24 @@ def run(args):
             "robot.home: needed for --with-approach (the rest configuration "
             "the approach starts from and the retract returns to)"
         )
-    _check_duration(scenario)
+    if args.start is None:
+        _check_duration(scenario)
+    options = {"start": args.start, "max_evaluations": args.max_evaluations}
+    if args.strategy is not None or args.seed is not None:
+        method = args.method or scenario.optimizer.method
+        if method != "global":
+            raise DrakeRelaxError(
+                "--strategy, --seed: options of the global method (--method global)"
+            )
+        options.update(strategy=args.strategy, seed=args.seed)
     result = run_search(
-        scenario, args.iterations, scenario.name, args.time_budget, args.method, args.quiet
+        scenario,
+        args.iterations,
+        scenario.name,
+        args.time_budget,
+        args.method,
+        args.quiet,
+        **options,
     )
     if args.with_approach:
         robot = scenario.robot
@@ -131,6 +175,9 @@ def run(args):
             + " (trajectory.csv: column 'segment')"
         )
     print(f"files written to {out.resolve()}")
+    for note in result.notes:  # the start's collision was said before the search
+        if not note.startswith("the start collides"):
+            print(f"note: {note}", file=sys.stderr)
     if not result.feasible:
         print("no feasible trajectory:", file=sys.stderr)
         print_violations(result, sys.stderr)

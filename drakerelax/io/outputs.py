@@ -1,5 +1,6 @@
-"""The three output files of a result (DESIGN.md): ``summary.json``, ``trajectory.csv``
-and ``via_points.json``, each written atomically.
+"""The output files of a result (DESIGN.md): ``summary.json``, ``trajectory.csv``,
+``via_points.json`` and ``parameters.json`` (what a warm start continues from), written
+as one atomic set.
 
 These functions read a :class:`~drakerelax.search.results.Result` by its documented fields
 and know nothing else of the search.
@@ -34,12 +35,14 @@ def summary(result):
         "cost": float(result.cost),
         "iterations": int(result.iterations),
         "evaluations": int(result.evaluations),
+        "jacobians": int(result.jacobians),
         "wall_time_s": float(result.wall_time_s),
         "history": [float(c) for c in result.history],
         "duration_s": float(result.duration_s),
         "sample_rate_hz": float(result.sample_rate_hz),
         "feasible": bool(result.feasible),
         "violations": [v.as_dict() for v in result.feasibility.violations],
+        "unchecked": list(getattr(result, "unchecked", [])),
         "reduction": float(result.reduction),
         "stopped_by": result.stopped_by.value,
         "ik_solves": int(result.ik_solves),
@@ -48,10 +51,17 @@ def summary(result):
     if result.clearance is not None:
         out.update(result.clearance.as_dict())
         out["initial_clearance"] = result.initial_clearance.as_dict()
+    robot = getattr(result.scenario, "robot", None)
+    if robot is not None:
+        out["ik"] = robot.ik_solver  # the via-points' IK: "analytic" (closed form) or "drake"
     if result.notes:
         out["notes"] = list(result.notes)
+    if result.restoration_history:
+        out["restoration_history"] = [dict(entry) for entry in result.restoration_history]
     if result.motion_law_history:
         out["motion_law_history"] = [float(c) for c in result.motion_law_history]
+    if getattr(result.motion_law, "kind", None) == "nodes":
+        # Case B and C: the law the trajectory was built with, node by node.
         out["motion_law_nodes"] = floats(result.motion_law.values)
     if result.envelope is not None:
         e = result.envelope
@@ -125,20 +135,56 @@ def via_points_json(result):
     return strict_json([p.as_dict() for p in result.via_points])
 
 
+def parameters(result):
+    """The contents of parameters.json, as a dict: each volume's parameters and IK
+    solution, and the motion law (its node values when it is a ``nodes`` law), so that
+    :mod:`drakerelax.search.warm_start` can continue the result."""
+    law = result.motion_law
+    described = None
+    if law is not None:
+        described = {"kind": law.kind, "duration": float(law.duration)}
+        if law.kind == "nodes":
+            described["values"] = floats(law.values)
+    volumes = result.scenario.volumes
+    return {
+        "scenario": result.scenario.name,
+        "cost": float(result.cost),
+        "volumes": [
+            {
+                "index": p.index,
+                "kind": volume.kind,
+                "parameter_names": list(volume.parameter_names),
+                "u": floats(p.u),
+                "lower": floats(volume.lower),
+                "upper": floats(volume.upper),
+                "q": floats(p.q),
+            }
+            for p, volume in zip(result.via_points, volumes)
+        ],
+        "motion_law": described,
+    }
+
+
 def result_files(result):
-    """The three files of ``result`` (name → text), summary.json sealed with the set id
-    and the digests of the other two (:func:`drakerelax.io.read_result.seal`), so a
-    reader can tell a set from a mix of two."""
+    """The files of ``result`` (name → text): the three a reader reads, summary.json
+    sealed with the set id and the digests of the other two
+    (:func:`drakerelax.io.read_result.seal`), so a reader can tell a set from a mix of
+    two; and parameters.json, what a warm start continues from."""
     from drakerelax.io.read_result import seal
 
     texts = {"trajectory.csv": trajectory_csv(result), "via_points.json": via_points_json(result)}
-    return {**texts, "summary.json": strict_json(seal(summary(result), texts))}
+    return {
+        **texts,
+        "summary.json": strict_json(seal(summary(result), texts)),
+        # Written in the same set, outside the seal (the reader's files are the three).
+        "parameters.json": strict_json(parameters(result)),
+    }
 
 
 def save(result, out_dir):
-    """Write summary.json, trajectory.csv and via_points.json into ``out_dir``, as one
-    set: after any interruption the folder holds all three old files or all three new
-    ones (:func:`drakerelax.io.files.write_set`)."""
+    """Write summary.json, trajectory.csv, via_points.json and parameters.json into
+    ``out_dir``, as one set: after any interruption the folder holds all the old files
+    or all the new ones (:func:`drakerelax.io.files.write_set`)."""
     out_dir = Path(out_dir)
     write_set(out_dir, result_files(result))
     return out_dir

@@ -1,102 +1,130 @@
-"""What a model file may make drakerelax read: the files it names, confined.
+"""A model file as Drake should read it: a ``.xacro`` expanded (the ``xacro`` package,
+with ``$(find pkg)`` resolved through the same ``PackageMap`` as ``package://``), and
+meshes Drake cannot use (STL and COLLADA collision meshes, STL visual meshes) replaced
+by their cached OBJ conversions (:mod:`drakerelax.robot.mesh_cache`).
 
-A model is input like any other. A ``package://`` URL is confined to its package: no
-``..``, ``.`` or empty segment, and the file it names -- symlinks resolved -- lies inside
-the package's own folder. A mesh (``<mesh filename>``, SDFormat ``<uri>``) is read only
-from inside the resolved package it names or, for a relative or ``file://`` reference,
-from inside the model's folder (or a package that holds the model), symlinks resolved,
-so a ``secret.obj`` linked to another file of the machine never reaches a report. Every
-file's size is bounded before anything reads it (:data:`MAX_MODEL_BYTES` for models,
-:data:`MAX_MESH_BYTES` for meshes).
+A model that needs neither is left alone: Drake reads the file itself, as before.
 """
 
-import stat
+import contextlib
+import io
+import logging
+import threading
+import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 from drakerelax.errors import ModelError
-from drakerelax.limits import MAX_MODEL_BYTES, quote
+from drakerelax.limits import one_line
+from drakerelax.robot.mesh_cache import as_obj, needs_conversion
+from drakerelax.robot.packages import resolve_url
 
-#: Mesh files larger than this are refused before they are read (bytes).
-MAX_MESH_BYTES = 50 * 1024 * 1024
-_SCHEMES = ("package://", "model://")
-
-
-def package_file(package_map, url, what="robot.model"):
-    """The file a ``package://`` (or ``model://``) URL names, confined to its package.
-
-    Raises
-    ------
-    ModelError
-        For a ``..``, ``.`` or empty segment, an unknown package, a file outside the
-        package once symlinks are resolved, or a file that is missing or too large.
-    """
-    scheme = next(s for s in _SCHEMES if url.startswith(s))
-    package, _, relative = url[len(scheme) :].partition("/")
-    parts = relative.split("/")
-    if not package or any(p in ("", ".", "..") for p in parts) or "\\" in relative:
-        raise ModelError(
-            f"{what}: {quote(url)}: a {scheme} URL names a file inside its package "
-            "('..', '.' and empty segments are not allowed)"
-        )
-    if not package_map.Contains(package):
-        raise ModelError(f"{what}: {quote(url)}: unknown package {quote(package)}")
-    root = Path(package_map.GetPath(package)).resolve()
-    path = (root / relative).resolve()
-    if not path.is_relative_to(root):
-        raise ModelError(f"{what}: {quote(url)}: leads outside its package (a symbolic link)")
-    return checked_size(path, MAX_MODEL_BYTES if what == "robot.model" else MAX_MESH_BYTES, what)
+#: xacro keeps its state in module globals: one expansion at a time per process.
+_XACRO_LOCK = threading.Lock()
 
 
-def package_root(package_map, url):
-    """The resolved folder of the package a ``package://`` URL names."""
-    scheme = next(s for s in _SCHEMES if url.startswith(s))
-    return Path(package_map.GetPath(url[len(scheme) :].partition("/")[0])).resolve()
+def is_xacro(path):
+    return str(path).lower().endswith(".xacro")
 
 
-def checked_size(path, limit, what):
-    """``path`` if it is a regular file of at most ``limit`` bytes (checked unread)."""
-    try:
-        info = Path(path).stat()
-    except OSError as error:
-        raise ModelError(f"{what}: {quote(Path(path).name)}: {error.strerror}") from None
-    if not stat.S_ISREG(info.st_mode):
-        raise ModelError(f"{what}: {quote(Path(path).name)}: not a regular file")
-    if info.st_size > limit:
-        raise ModelError(
-            f"{what}: {quote(Path(path).name)}: {info.st_size:,} bytes, more than the "
-            f"{limit:,} allowed"
-        )
-    return path
+def expand_xacro(path, packages, arguments=None):
+    """The URDF text of the xacro file ``path`` with ``arguments`` ({name: value}, the
+    ``<xacro:arg>`` values) and ``$(find pkg)`` looked up in ``packages`` (a PackageMap)."""
+    import xacro
+    from xacro import substitution_args
 
-
-def check_references(root, model_path, package_map, package_root=None):
-    """Raise ModelError unless every mesh the parsed model ``root`` (an ElementTree
-    element) names is a bounded regular file inside its package or the model's folder
-    (or ``package_root``, the package the model itself was named through)."""
-    model_path = Path(model_path).resolve()
-    name = quote(model_path.name)
-    homes = [model_path.parent] + ([Path(package_root).resolve()] if package_root else [])
-    for element in root.iter():
-        tag = element.tag if isinstance(element.tag, str) else ""
-        reference = element.get("filename") if tag == "mesh" else None
-        if tag == "uri" and not len(element):
-            reference = (element.text or "").strip()
-        if not reference:
-            continue
-        what = f"robot.model: {name}: <{tag}> {quote(reference, 80)}"
-        if reference.startswith(_SCHEMES):
-            if package_map is None:
-                raise ModelError(f"{what}: no package map to resolve it")
-            package_file(package_map, reference, what)
-            continue
-        if reference.startswith("file://"):
-            reference = reference[len("file://") :]
-        elif "://" in reference:
-            raise ModelError(f"{what}: only package://, model:// and file paths are read")
-        path = (model_path.parent / reference).resolve()
-        if not any(path.is_relative_to(home) for home in homes):
+    def find(name):
+        if not packages.Contains(name):
             raise ModelError(
-                f"{what}: lies outside the model's folder and its package (symbolic links "
-                "resolved); meshes are read only from there"
+                f"robot.model: {Path(path).name}: $(find {name}): unknown package '{name}' "
+                f"(give robot.packages: {{{name}: FOLDER}}, or put it on ROS_PACKAGE_PATH)"
             )
-        checked_size(path, MAX_MESH_BYTES, what)
+        return packages.GetPath(name)
+
+    mappings = {str(k): _argument_text(v) for k, v in (arguments or {}).items()}
+    said = io.StringIO()  # xacro's warnings (deprecated syntax, ...): logged, not printed
+    with _XACRO_LOCK, _replaced(substitution_args, find), contextlib.redirect_stderr(said):
+        try:
+            document = xacro.process_file(str(path), mappings=mappings)
+        except ModelError:
+            raise
+        except Exception as error:  # XacroException, expat's errors, a NameError in an expression
+            raise ModelError(
+                f"robot.model: {Path(path).name}: xacro: {one_line(error, 300)}"
+            ) from None
+    if said.getvalue().strip():
+        logging.getLogger("drakerelax").info("xacro %s: %s", path, one_line(said.getvalue()))
+    return document.toxml()
+
+
+def _argument_text(value):
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)
+
+
+@contextlib.contextmanager
+def _replaced(substitution_args, find):
+    """xacro's package look-up (ament's, for ROS 2) replaced by ``find`` meanwhile."""
+    saved = substitution_args._eval_find, substitution_args._eval_dict.get("find")
+    substitution_args._eval_find = find
+    substitution_args._eval_dict["find"] = find
+    try:
+        yield
+    finally:
+        substitution_args._eval_find = saved[0]
+        substitution_args._eval_dict["find"] = saved[1]
+
+
+def mesh_elements(root):
+    """``(role, where, get, set)`` for every mesh of a URDF or SDFormat tree: role
+    "collision" or "visual", ``where`` names it, ``get()`` is its URL and ``set(url)``
+    replaces it."""
+    out = []
+    for parent in root.iter():
+        tag = parent.tag if isinstance(parent.tag, str) else ""
+        if tag not in ("collision", "visual"):
+            continue
+        owner = parent.get("name") or tag
+        for mesh in parent.iter("mesh"):
+            if mesh.get("filename") is not None:  # URDF
+                out.append(
+                    (
+                        tag,
+                        f"{tag} {owner!r}",
+                        lambda m=mesh: m.get("filename"),
+                        lambda url, m=mesh: m.set("filename", url),
+                    )
+                )
+            elif mesh.find("uri") is not None:  # SDFormat
+                uri = mesh.find("uri")
+                out.append(
+                    (
+                        tag,
+                        f"{tag} {owner!r}",
+                        lambda u=uri: (u.text or "").strip(),
+                        lambda url, u=uri: setattr(u, "text", url),
+                    )
+                )
+    return out
+
+
+def prepare(path, root, packages, expanded):
+    """The text to give Drake for the model at ``path`` (parsed as ``root``), or None
+    when Drake may read the file itself.
+
+    Every mesh is resolved (an unknown package or a missing file is a one-line error
+    naming it whole); a mesh Drake cannot use is replaced by its cached OBJ; when anything
+    is replaced, or the text came from xacro (``expanded``), every mesh URL is made an
+    absolute ``file://`` URL, so the text means the same from anywhere.
+    """
+    base_dir = Path(path).parent
+    meshes = []
+    for role, where, get, put in mesh_elements(root):
+        meshes.append((put, resolve_url(get(), packages, base_dir, where), role, where))
+    convert = [m for m in meshes if needs_conversion(m[1], m[2])]
+    if not convert and not expanded:
+        return None
+    for put, file, role, where in meshes:
+        file = as_obj(file, where) if needs_conversion(file, role) else file
+        put(Path(file).as_uri())  # Drake takes only absolute URLs from a string
+    return ElementTree.tostring(root, encoding="unicode")

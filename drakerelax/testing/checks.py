@@ -32,10 +32,12 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from drakerelax.check.limits import check_limits
+from drakerelax.check.clearance import TOL_M as CLEARANCE_TOL_M
+from drakerelax.check.limits import check_limits, unchecked_bounds, unchecked_note
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.evaluation.costs import COSTS
 from drakerelax.io.read_result import check_cost_name, read_result
+from drakerelax.testing.rederived import envelope_check, verified_lines
 from drakerelax.testing.report import CheckReport, Clearance, Finding, ViaPointCheck
 
 #: Relative slack on the velocity and acceleration limits for the finite differences.
@@ -124,23 +126,24 @@ def clearance_hook(scenario, t, q):
     """The clearance of the robot along ``q`` (N, nq) at times ``t``, or a note.
 
     Returns ``(Clearance or None, note or None)``. The scenario's obstacles
-    (``environment``, DESIGN.md *Obstacles and clearance*) are checked by
+    (``environment``, DESIGN.md *Obstacles and clearance*) and, with
+    ``clearance.self_collision``, the robot against itself are checked by
     ``drakerelax.check.clearance.clearance_on_grid(scenario, t, q)`` when that exists,
-    returning ``(min_distance_m, pair, time_s)``; without an environment, or before that
-    module exists, the check is skipped and the note says so.
+    returning ``(distance_m, pair, time_s, margin_m)`` of the pair nearest its own
+    margin; with neither, or before that module exists, the check is skipped and the
+    note says so.
     """
     spec = getattr(scenario, "spec", None)
     environment = getattr(scenario, "environment", None) or getattr(spec, "environment", None)
-    if not environment:
+    settings = getattr(scenario, "clearance", None) or getattr(spec, "clearance", None)
+    if not environment and not getattr(settings, "self_collision", False):
         return None, "clearance: not checked (the scenario has no environment)"
     try:
         from drakerelax.check.clearance import clearance_on_grid
     except ImportError:
         return None, "clearance: not checked (no clearance check in this drakerelax version)"
-    distance, pair, time_s = clearance_on_grid(scenario, t, q)
-    settings = getattr(scenario, "clearance", None) or getattr(spec, "clearance", None)
-    required = float(getattr(settings, "min_distance", 0.0) or 0.0)
-    return Clearance(float(distance), str(pair), float(time_s), required), None
+    distance, pair, time_s, required, self_pair = clearance_on_grid(scenario, t, q)
+    return Clearance(float(distance), str(pair), float(time_s), float(required), self_pair), None
 
 
 def _limit_findings(report_t, q, qd, qdd, robot, names):
@@ -177,7 +180,19 @@ def _relative(value, reference):
     return f"{100 * (value / reference - 1):+.1f} %" if reference else "reported as 0"
 
 
-def check_result(scenario, out_dir):
+def _outside_band(volume, q):
+    """Words when a redundant arm's joint (robot.redundancy) left its band, or ""."""
+    offset = q[volume.joint_index] - volume.centre
+    if volume.lower[-1] - 1e-9 <= offset <= volume.upper[-1] + 1e-9:
+        return ""
+    return (
+        f"{volume.joint_name} is {offset:+.6g} rad from the seed chain's "
+        f"{volume.centre:.6g} rad, beyond its band [{volume.lower[-1]:.6g}, "
+        f"{volume.upper[-1]:.6g}] (robot.redundancy)"
+    )
+
+
+def check_result(scenario, out_dir, require=None):
     """Re-derive a saved result from its files and the robot model.
 
     Parameters
@@ -186,6 +201,10 @@ def check_result(scenario, out_dir):
         The scenario the result was planned for (a path or bundled name is loaded).
     out_dir : str or Path
         The folder with summary.json, trajectory.csv and via_points.json.
+    require : sequence of str, optional
+        Joint bounds (``position``, ``velocity``, ``acceleration``) that must be checked,
+        besides the scenario's ``feasibility.require``: one that no joint of the model
+        has is a finding (kind ``unchecked``); any other is a note.
 
     Returns
     -------
@@ -270,6 +289,8 @@ def check_result(scenario, out_dir):
         why = volume.why_outside(robot.tool_pose(q_i))
         if not why and not robot.within_position_limits(q_i, tol=1e-9):
             why = "its q is outside the joint position limits"
+        if not why and getattr(volume, "joint_index", None) is not None:
+            why = _outside_band(volume, q_i)
         via.append(ViaPointCheck(int(point["index"]), time, q_i, not why, why))
         if why:
             findings.append(
@@ -326,7 +347,7 @@ def check_result(scenario, out_dir):
     clearance, note = clearance_hook(scenario, t, q)
     if note:
         notes.append(note)
-    if clearance is not None and clearance.min_distance_m < clearance.required_m:
+    if clearance is not None and clearance.min_distance_m < clearance.required_m - CLEARANCE_TOL_M:
         findings.append(
             Finding(
                 "collision",
@@ -340,6 +361,20 @@ def check_result(scenario, out_dir):
         )
     if summary.get("feasible") is True and violations:
         notes.append("summary.json says feasible, the re-derived limits do not")
+    unchecked = unchecked_bounds(robot)  # from the model, not from summary.json
+    required = set(getattr(scenario, "require", None) or []) | set(require or [])
+    for kind in unchecked:
+        note = unchecked_note(kind)
+        notes.append(note)
+        if kind in required:
+            findings.append(Finding("unchecked", f"{note}; required", kind))
+    if "unchecked" in summary and sorted(summary["unchecked"]) != sorted(unchecked):
+        notes.append(f"summary.json says unchecked {summary['unchecked']}, the model {unchecked}")
+    envelope_line, envelope_finding = envelope_check(robot, t[rows], q[rows], summary)
+    if envelope_finding is not None:
+        findings.append(envelope_finding)
+    verified = verified_lines(robot, t, via, cost_name, cost, reported, units, clearance)
+    verified.append(envelope_line)
     return CheckReport(
         scenario_name=summary.get("scenario", scenario.name),
         out_dir=out_dir,
@@ -359,4 +394,6 @@ def check_result(scenario, out_dir):
         clearance=clearance,
         findings=findings,
         notes=notes,
+        verified=verified,
+        unchecked=unchecked,
     )

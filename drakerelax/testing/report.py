@@ -3,11 +3,18 @@
 joint, time, value and limit)."""
 
 import unittest
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
 
 import numpy as np
+
+from drakerelax.check.clearance import TOL_M as CLEARANCE_TOL_M
+
+
+class UncheckedBoundWarning(UserWarning):
+    """A saved result passed a check that left out a bound no joint has."""
 
 
 @dataclass
@@ -16,7 +23,8 @@ class Finding:
 
     ``kind`` is ``position``, ``velocity``, ``acceleration`` (joint limits on the grid),
     ``via_point``, ``cost``, ``trajectory`` (the files disagree with each other),
-    ``file`` or ``collision``.
+    ``file``, ``collision`` or ``envelope`` (summary.json's shortest traversal
+    not found again by toppra on trajectory.csv).
     """
 
     kind: str
@@ -43,12 +51,22 @@ class ViaPointCheck:
 
 @dataclass
 class Clearance:
-    """The smallest signed distance robot–obstacle on the grid (from :func:`clearance_hook`)."""
+    """The signed distance on the grid of the pair nearest its own margin (robot–obstacle:
+    ``clearance.min_distance``; robot–robot: ``clearance.self_min_distance``), from
+    :func:`~drakerelax.testing.checks.clearance_hook`."""
 
     min_distance_m: float
     pair: str
     time_s: float
-    required_m: float
+    required_m: float  #: the margin of ``pair``
+    self_pair: bool = False  #: ``pair`` is the robot against itself
+
+    def __str__(self):
+        against = "the robot against itself" if self.self_pair else "an obstacle"
+        return (
+            f"{1e3 * self.min_distance_m:.2f} mm ({self.pair} at t = {self.time_s:.3f} s), "
+            f"margin {1e3 * self.required_m:.0f} mm ({against})"
+        )
 
 
 @dataclass
@@ -80,6 +98,13 @@ class CheckReport:
         Every problem (limits, via-points, cost, files, collisions).
     notes : list of str
         What was not checked and why.
+    verified : list of str
+        What was checked, one line each (printed by ``str(report)``).
+    unchecked : list of str
+        Joint bounds that no joint of the robot has (``acceleration`` for a URDF without
+        the scenario's ``robot.acceleration_limits``), re-derived from the model: the
+        result was not checked against them. A finding of kind ``unchecked`` when one
+        was required.
     """
 
     scenario_name: str
@@ -100,6 +125,8 @@ class CheckReport:
     clearance: Optional[Clearance] = None
     findings: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    verified: list = field(default_factory=list)
+    unchecked: list = field(default_factory=list)
 
     @property
     def ok(self):
@@ -111,7 +138,7 @@ class CheckReport:
             "ok" if self.ok else f"{len(self.findings)} problem(s)"
         )
         lines = [head] + [f"  {f}" for f in self.findings] + [f"  note: {n}" for n in self.notes]
-        return "\n".join(lines)
+        return "\n".join(lines + [f"  checked: {v}" for v in self.verified])
 
     def _fail(self, what, findings):
         if findings:
@@ -122,9 +149,16 @@ class CheckReport:
 
     def assert_feasible(self):
         """Joint position, velocity and acceleration limits hold on every row (and no
-        collision when the clearance was checked)."""
-        kinds = ("position", "velocity", "acceleration", "collision")
+        collision when the clearance was checked). A bound that no joint has is not
+        checked: an :class:`UncheckedBoundWarning` says so, and a failure when it was
+        required (``feasibility.require``, ``check_result(..., require=...)``)."""
+        kinds = ("position", "velocity", "acceleration", "collision", "unchecked")
         self._fail("not feasible", [f for f in self.findings if f.kind in kinds])
+        required = {f.joint for f in self.findings if f.kind == "unchecked"}
+        for kind in self.unchecked:
+            if kind not in required:
+                note = next((n for n in self.notes if n.startswith(f"{kind}:")), kind)
+                warnings.warn(UncheckedBoundWarning(f"{self.scenario_name}: {note}"), stacklevel=2)
 
     def assert_inside(self):
         """Every via-point's saved q puts the tool inside its volume (forward kinematics),
@@ -157,7 +191,8 @@ class CheckReport:
         self._fail("cost too high", findings)
 
     def assert_clearance(self, min_distance=None):
-        """The robot keeps ``min_distance`` (default: the scenario's) from every obstacle.
+        """The robot keeps ``min_distance`` (default: each pair's margin in the scenario)
+        from every obstacle, and from itself with ``self_collision``.
 
         Skips the test (``unittest.SkipTest``, which pytest reports as a skip) when the
         clearance was not checked, saying why.
@@ -167,7 +202,7 @@ class CheckReport:
             raise unittest.SkipTest(why)
         c = self.clearance
         required = c.required_m if min_distance is None else float(min_distance)
-        if c.min_distance_m < required:
+        if c.min_distance_m < required - CLEARANCE_TOL_M:
             self._fail(
                 "clearance too small",
                 [

@@ -1,0 +1,306 @@
+"""The trajectory builder linearised about one path: the exact directional derivatives of
+the samples (q, q̇, q̈, q⃛ on the cost grid) along changes of the via configurations or of
+the motion law, in forward mode.
+
+Once per base path (:class:`PathLinearisation`): the dense joint samples and the tool
+point's positional Jacobian there (robot/chain_kernel.py), the unit vectors of the
+dense steps, the re-spline's knots, slopes and coefficients, and the factorisation of
+its not-a-knot slope system. Per direction (:func:`tangent_kernels.column_tangents`):
+the knot shift by a cumulative sum of the step tangents, the linearised re-spline
+solved with that one factorisation, and the chain rule at the samples.
+
+Where it differs from a difference quotient, and why: a sample's piece is fixed at the
+base (its knot moves with the path, its σ does not), so the derivative is the one-sided
+limit on the base's piece. A sample within a difference step of a knot changes piece
+under the step, and there the third derivative jumps: a difference quotient across it
+is no derivative of anything (tests/test_jacobian.py skips those rows and says so).
+"""
+
+import math
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from drakerelax.errors import DrakeRelaxError
+from drakerelax.trajectory.builder import Resolution, _dense_layout, law_values
+
+
+def _position_jacobians(robot, Q):
+    """Tool points (N, 3) and their positional Jacobians ∂p/∂q (N, 3, nq)."""
+    Q = np.ascontiguousarray(Q, float)
+    p = np.empty((Q.shape[0], 3))
+    jac = np.empty((Q.shape[0], 3, Q.shape[1]))
+    if robot._chain is None:  # not a serial chain: the plant, point by point
+        from pydrake.multibody.tree import JacobianWrtVariable
+
+        plant, W = robot.plant, robot.plant.world_frame()
+        for i, q in enumerate(Q):
+            plant.SetPositions(robot.context, q)
+            p[i] = robot.tool_frame.CalcPoseInWorld(robot.context).translation()
+            jac[i] = plant.CalcJacobianTranslationalVelocity(
+                robot.context, JacobianWrtVariable.kQDot, robot.tool_frame, np.zeros(3), W, W
+            )
+        return p, jac
+    from drakerelax.robot import chain_kernel
+    from drakerelax.robot.chain import position_steps
+
+    steps = robot.__dict__.get("_position_steps")
+    if steps is None:
+        steps = robot._position_steps = position_steps(robot._chain)
+    chain_kernel.position_jacobians(*steps, Q, p, jac)
+    return p, jac
+
+
+class PathLinearisation:
+    """The builder's derivatives about the path through ``via_q`` under ``motion_law``.
+
+    Parameters
+    ----------
+    robot : Robot
+    via_q : ndarray, shape (n, nq)
+    motion_law : MotionLaw
+    t : ndarray, shape (N,)
+        The cost grid.
+    sample_rate_hz : float
+    resolution : Resolution, optional
+    path : PPoly, optional
+        The path's re-spline as the builder made it (its knots and coefficients are then
+        taken instead of recomputed).
+    """
+
+    def __init__(self, robot, via_q, motion_law, t, sample_rate_hz, resolution=None, path=None):
+        from drakerelax.trajectory import kernels
+
+        resolution = resolution or Resolution()
+        via_q = np.asarray(via_q, float)
+        n, nq = via_q.shape
+        duration = motion_law.duration
+        per_segment = max(2, math.ceil(sample_rate_hz * duration / (n - 1)))
+        per_segment *= resolution.arc_length
+        self.M = np.ascontiguousarray(_dense_layout(n, per_segment))
+        q_dense = self.M @ via_q
+        p, self.Jp = _position_jacobians(robot, q_dense)
+        steps = np.diff(p, axis=0)
+        norms = np.linalg.norm(steps, axis=1)
+        if not np.all(norms > 0):
+            raise DrakeRelaxError("path: the tool point stands still; no derivative")
+        self.e = np.ascontiguousarray(steps / norms[:, None])
+        arc = np.concatenate([[0.0], np.cumsum(norms)])
+        self.length = float(arc[-1])
+        self.sigma = arc / self.length
+        D = q_dense.shape[0]
+        knots = np.arange(0, D, resolution.respline)
+        if knots[-1] != D - 1:
+            knots = np.append(knots, D - 1)
+        self.knots = knots.astype(np.int64)
+        #: The knot of each via-point (all are dense points, and knots when respline is 1).
+        self.via_knots = np.searchsorted(knots, np.arange(n) * per_segment)
+        x = np.ascontiguousarray(self.sigma[knots])
+        x[-1] = 1.0
+        y = np.ascontiguousarray(q_dense[knots])
+        if x.size < 4:
+            raise DrakeRelaxError("path: too few re-spline knots for the linearisation")
+        if path is not None and path.x.shape == x.shape:  # the evaluation's own re-spline
+            x, c = np.ascontiguousarray(path.x), np.ascontiguousarray(path.c)
+        else:
+            c = np.empty((1, 4, x.size - 1, nq))
+            kernels.not_a_knot(x[None], y[None], c)
+            c = np.ascontiguousarray(c[0])
+        self.x, self.y, self.c = x, y, c
+        h = np.diff(x)[:, None]
+        c3, c2, c1 = self.c[0], self.c[1], self.c[2]
+        last = (3 * c3[-1] * h[-1] + 2 * c2[-1]) * h[-1] + c1[-1]
+        self.s = np.ascontiguousarray(np.vstack([c1, last]))
+        self.m = np.ascontiguousarray(np.diff(y, axis=0) / h)
+        m = x.size
+        self.factors = (np.empty(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m, np.bool_))
+        from drakerelax.trajectory import tangent_kernels
+
+        if not tangent_kernels.factor(x, *self.factors):
+            raise DrakeRelaxError("path: the re-spline's system is singular")
+        self._prepare_columns()
+        self.set_law(motion_law, t)
+
+    def _prepare_columns(self):
+        """What the column kernel needs that no direction changes (see its docstring)."""
+        from drakerelax.trajectory import tangent_kernels
+
+        self.W = np.ascontiguousarray(self.M.T)
+        self.G = np.empty((self.e.shape[0], self.Jp.shape[2]))
+        self.Gp = np.empty_like(self.G)
+        tangent_kernels.step_gradients(self.Jp, self.e, self.G, self.Gp)
+        x, s, m = self.x, self.s, self.m
+        h = np.diff(x)
+        h0, h1 = h[:-1, None], h[1:, None]  # h[a-1], h[a] of the interior rows a
+        alpha = 3 * m[1:] - 2 * s[1:-1] - s[2:]
+        beta = 3 * m[:-1] - s[:-2] - 2 * s[1:-1]
+        PQ = np.zeros((2,) + s.shape)
+        PQ[0, 1:-1] = alpha - 3 * h1 * m[:-1] / h0
+        PQ[1, 1:-1] = beta - 3 * h0 * m[1:] / h1
+        self.PQ = PQ
+        # The value part: per via-point, its dense weights' chord slopes, solved once.
+        dw = np.diff(self.W[:, self.knots], axis=1) / h  # (n, mk - 1): δm per unit dq
+        rho = np.zeros((x.size, dw.shape[0]))
+        rho[1:-1] = 3 * (h1 * dw[:, :-1].T + h0 * dw[:, 1:].T)
+        g0, g1, D0 = h[0], h[1], h[0] + h[1]
+        rho[0] = ((g0 + 2 * D0) * g1 * dw[:, 0] + g0 * g0 * dw[:, 1]) / D0
+        e0, e1 = h[-2], h[-1]
+        De = e0 + e1
+        rho[-1] = (e1 * e1 * dw[:, -2] + (2 * De + e1) * e0 * dw[:, -1]) / De
+        rho = np.ascontiguousarray(rho)
+        tangent_kernels.solve(*self.factors, rho)
+        self.Z = np.ascontiguousarray(rho.T)
+
+    def _prepare_samples(self):
+        """Each jerk tangent's five coefficients (the column kernel's K5)."""
+        _, sd, _, sd3, sdd, sddd = (v[:, None] for v in self.law)
+        a, hn = self.piece, self.h[:, None]
+        delta = np.diff(self.x)[a][:, None]
+        c3, c2 = self.c[0][a], self.c[1][a]
+        A3 = 6 * sd3 + 18 * hn * sd * sdd + 3 * hn * hn * sddd
+        A2 = 6 * sd * sdd + 2 * hn * sddd
+        A1 = sddd
+        AH = 18 * c3 * sd * sdd + (6 * c3 * hn + 2 * c2) * sddd
+        Km = -2 * A3 / delta**2 + 3 * A2 / delta
+        K_delta = -(2 * c3 * A3 + c2 * A2) / delta - Km * self.m[a] / delta
+        K5 = np.empty((5,) + c3.shape)
+        K5[0] = A3 / delta**2 - 2 * A2 / delta + A1
+        K5[1] = A3 / delta**2 - A2 / delta
+        K5[2] = Km / delta
+        K5[3] = -AH - K_delta
+        K5[4] = K_delta
+        self.K5 = K5
+
+    def set_law(self, motion_law, t):
+        """The samples' pieces and the law's values on the grid ``t``."""
+        self.t = t
+        self.law = law_values(motion_law, t)  # s, ṡ, ṡ², ṡ³, s̈, s⃛
+        sigma = np.clip(self.law[0], 0.0, 1.0)
+        self.piece = np.clip(np.searchsorted(self.x, sigma, "right") - 1, 0, self.x.size - 2)
+        self.h = sigma - self.x[self.piece]
+        self._prepare_samples()
+
+    def via_tangents(self, via, dq, rows, other=None, jerk=None):
+        """Jerk tangents (K, N, nq) and the tangents of ``rows`` (K, R) along K directions,
+        direction k moving via configuration ``via[k]`` by ``dq[k]`` (nq,).
+
+        ``rows`` (R, 3) holds (sample, joint, order) with order 0, 1, 2 for q, q̇, q̈;
+        ``other`` (E, 4) rows on another piece (:meth:`across_knots`), after them.
+        ``jerk``: where to write the jerk tangents, (K, N, nq)."""
+        from drakerelax.trajectory import tangent_kernels
+
+        via = np.ascontiguousarray(via, np.int64)
+        dq = np.ascontiguousarray(dq, float)
+        K, N, nq = via.size, self.t.size, self.y.shape[1]
+        if jerk is None:
+            jerk = np.empty((K, N, nq))
+        rows = np.reshape(np.asarray(rows, np.int64), (-1, 3))
+        rows = np.column_stack([rows, self.piece[rows[:, 0]]])
+        if other is not None:
+            rows = np.vstack([rows, other])
+        rows = np.ascontiguousarray(rows, np.int64)
+        rows_h = np.clip(self.law[0][rows[:, 0]], 0.0, 1.0) - self.x[rows[:, 3]]
+        out = np.empty((K, len(rows)))
+        tangent_kernels.column_tangents(
+            self.W,
+            via,
+            dq,
+            self.G,
+            self.Gp,
+            self.sigma,
+            self.length,
+            self.knots,
+            self.x,
+            self.s,
+            self.m,
+            self.c,
+            self.PQ,
+            self.Z,
+            self.factors,
+            self.piece,
+            self.K5,
+            self.law[1:],
+            rows,
+            rows_h,
+            jerk,
+            out,
+        )
+        return jerk, out
+
+    def across_knots(self, level):
+        """The jerk of every sample on the pieces next to its own, where it reaches
+        ``level`` in magnitude: (rows (E, 4) as :meth:`via_tangents` takes them, values (E,)).
+
+        The re-spline's third derivative jumps at every knot (most at the via-points,
+        where the joint spline's own does, and where the law is slow near the ends), so
+        a sample takes the next piece's jerk as a knot moves past it, and the exact
+        derivative is that of its own piece only; the LP bounds the neighbours' too."""
+        _, sd, _, sd3, sdd, sddd = self.law
+        sigma = np.clip(self.law[0], 0.0, 1.0)
+        rows, values = [], []
+        for shift in (-1, 1):
+            p = self.piece + shift
+            ok = (p >= 0) & (p <= self.x.size - 2)
+            n = np.flatnonzero(ok)
+            p = p[ok]
+            h = (sigma[n] - self.x[p])[:, None]
+            c3, c2, c1 = self.c[0][p], self.c[1][p], self.c[2][p]
+            Q1, Q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
+            jerk = 6 * c3 * sd3[n, None] + 3 * Q2 * (sd[n] * sdd[n])[:, None] + Q1 * sddd[n, None]
+            r, j = np.nonzero(np.abs(jerk) >= level)
+            rows.append(np.column_stack([n[r], j, np.full(r.size, 3), p[r]]))
+            values.append(jerk[r, j])
+        return np.vstack(rows).astype(np.int64), np.concatenate(values)
+
+    def path_derivatives(self):
+        """Q', Q'', Q''' of the re-spline at the samples, each (N, nq)."""
+        c3, c2, c1 = (self.c[k][self.piece] for k in range(3))
+        h = self.h[:, None]
+        return (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2, 6 * c3
+
+    def law_tangents(self, dlaw, rows, other=None):
+        """Tangents of the jerk (K, N, nq) and of ``rows`` (K, R) along K changes of the
+        law, each given as (δs, δṡ, δs̈, δs⃛) on the grid, shape (K, 4, N); the path is
+        fixed (the samples move along it). ``other`` as for :meth:`via_tangents`."""
+        Q1, Q2, Q3 = self.path_derivatives()
+        _, sd, sd2, _, sdd, sddd = self.law
+        ds, dsd, dsdd, dsddd = (dlaw[:, k, :, None] for k in range(4))
+        # The jerk's chain rule differentiated (the fourth path derivative is 0 on a piece).
+        c1, c2, c11, c3 = sd[:, None], sd2[:, None], sdd[:, None], sddd[:, None]
+        jerk = (
+            3 * Q3 * (c2 * dsd + ds * c1 * c11)
+            + 3 * Q2 * (dsd * c11 + c1 * dsdd)
+            + Q2 * ds * c3
+            + Q1 * dsddd
+        )
+        rows = np.reshape(np.asarray(rows, int), (-1, 3))
+        rows = np.column_stack([rows, self.piece[rows[:, 0]]])
+        if other is not None:
+            rows = np.vstack([rows, other])
+        n, j, order, p = rows.T
+        h = np.clip(self.law[0][n], 0.0, 1.0) - self.x[p]
+        c3, c2, c1 = self.c[0][p, j], self.c[1][p, j], self.c[2][p, j]
+        q1, q2, q3 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2, 6 * c3
+        ds, dsd, dsdd, dsddd = (dlaw[:, k, n] for k in range(4))
+        sd, sd2, sdd, sddd = sd[n], sd2[n], sdd[n], sddd[n]
+        by_order = [
+            q1 * ds,
+            q2 * ds * sd + q1 * dsd,
+            q3 * ds * sd2 + 2 * q2 * sd * dsd + q2 * ds * sdd + q1 * dsdd,
+            3 * q3 * (sd2 * dsd + ds * sd * sdd)
+            + 3 * q2 * (dsd * sdd + sd * dsdd)
+            + q2 * ds * sddd
+            + q1 * dsddd,
+        ]
+        out = np.choose(order, by_order) if len(order) else np.zeros((len(dlaw), 0))
+        return jerk, out
+
+
+def node_law_tangents(law, t):
+    """(δs, δṡ, δs̈, δs⃛) on the grid ``t`` per interior node value of a ``nodes`` law,
+    shape (nodes - 2, 4, N): the law's clamped spline is linear in its values."""
+    basis = np.eye(law.values.size)[:, 1:-1]
+    rest = np.zeros(basis.shape[1])
+    spline = CubicSpline(law.times, basis, bc_type=((1, rest), (1, rest)), axis=0)
+    tc = np.clip(t, 0.0, law.duration)
+    return np.stack([spline(tc, k) for k in range(4)], axis=1).transpose(2, 1, 0)
