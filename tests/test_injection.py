@@ -89,6 +89,12 @@ def test_a_joint_or_scenario_name_in_result_files_is_refused_or_escaped(name, tm
                 ((_, _, _, message),) = read_bag(bag)
                 assert list(message.joint_names) == list(saved.joint_names)
                 continue
+            if format == "urscript" and saved.joint_names != JOINTS:
+                # Not a UR's joints: refused in one line (so nothing reaches a program).
+                with pytest.raises(DrakeRelaxError, match="urscript: not a UR arm") as error:
+                    render(saved, format)
+                assert "\n" not in str(error.value)
+                continue
             text = render(saved, format)
             if format == "ros2":
                 message = yaml.safe_load(text)

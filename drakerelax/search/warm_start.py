@@ -19,7 +19,6 @@ IK branch), and a saved ``nodes`` law is replayed at the scenario's duration whe
 scenario optimises its law (case B, case C).
 """
 
-import json
 import time
 import types
 from dataclasses import dataclass
@@ -30,6 +29,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from drakerelax.errors import DrakeRelaxError, ScenarioError
+from drakerelax.io.read_result import MAX_JSON_BYTES, ResultFileError, _read_bytes, parse_json
 from drakerelax.motion import Nodes, nodes_from
 
 #: The file of a result folder that a warm start reads.
@@ -84,7 +84,9 @@ def _from_folder(folder):
             "save the result again to continue it)"
         )
     try:
-        data = json.loads(path.read_text())
+        # Strict JSON, its size bounded unread (a result folder is input:
+        # drakerelax.io.read_result), every number finite (checked below).
+        data = parse_json(_read_bytes(path, MAX_JSON_BYTES), path)
         volumes = data["volumes"]
         u = [np.array(v["u"], float) for v in volumes]
         q = np.array([v["q"] for v in volumes], float) if all("q" in v for v in volumes) else None
@@ -93,7 +95,14 @@ def _from_folder(folder):
         bounded = all("lower" in v and "upper" in v for v in volumes)
         lower = [np.array(v["lower"], float) for v in volumes] if bounded else None
         upper = [np.array(v["upper"], float) for v in volumes] if bounded else None
-    except (OSError, ValueError, KeyError, TypeError) as error:
+        arrays = u + ([q] if q is not None else []) + (lower or []) + (upper or [])
+        if values is not None:
+            arrays.append(np.array(values, float))
+        if not all(np.all(np.isfinite(a)) for a in arrays):
+            raise ValueError("a value is not a finite number")
+    except ResultFileError as error:
+        raise DrakeRelaxError(f"start: {error}") from None
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
         raise DrakeRelaxError(f"start: {path}: not a parameters file ({error})") from None
     return StartPoint(
         u=u,
