@@ -29,7 +29,10 @@ def test_the_uncorrupted_result_is_ok_everywhere(bases, tmp_path):
     outcomes = fuzz_results.run_case(scenario, tmp_path / "r", files["a"], False, "", scenario_file)
     assert outcomes["check"][0] == "passed", outcomes  # "passed": reported ok, as it should
     assert outcomes["plugin"][0] == "passed", outcomes
-    assert outcomes["export ros2"][0] == outcomes["export urscript"][0] == "exported", outcomes
+    assert outcomes["export ros2"][0] == "exported", outcomes
+    # The C-arm is no UR arm: urscript refuses it in one line, after the reader passed it.
+    assert outcomes["export urscript"] == ("rejected", outcomes["export urscript"][1])
+    assert "not a UR arm" in outcomes["export urscript"][1], outcomes
 
 
 def test_corrupted_result_folders_are_refused_in_one_line(bases, tmp_path):
