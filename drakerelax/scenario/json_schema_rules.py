@@ -11,7 +11,12 @@ import typing
 
 from drakerelax.limits import MAX_LAW_NODES
 from drakerelax.scenario import schema
-from drakerelax.scenario.settings import _MAY_BE_ZERO, GLOBAL_STRATEGIES, STEP_RULES
+from drakerelax.scenario.settings import (
+    _MAY_BE_ZERO,
+    GLOBAL_STRATEGIES,
+    MINIMAX_JACOBIANS,
+    STEP_RULES,
+)
 
 #: Names a key takes. Each mirrors a registry the schema module cannot import without the
 #: robot stack (tests/test_docs.py checks each against its registry).
@@ -21,6 +26,7 @@ ENUMS = {
     "OptimizerSpec.method": ("rubber_band", "minimax", "global"),
     "OptimizerSpec.step_rule": STEP_RULES,
     "GlobalSettings.strategy": GLOBAL_STRATEGIES,
+    "MinimaxSettings.jacobian": MINIMAX_JACOBIANS,
     "PlacementSpec.objective": ("cost", "min_duration", "both"),
 }
 
@@ -54,6 +60,10 @@ RULES = {
     "ToolSpec.name": _NAME,
     "ToolSpec.xyz": _VEC3,
     "ToolSpec.rpy_deg": _VEC3,
+    "RobotSpec.sphere_tolerance": {"minimum": 1e-4, "maximum": 1.0},
+    "RedundancySpec.joint": _NAME,
+    "RedundancySpec.tolerance_deg": {"minimum": 0, "maximum": 180},
+    "FeasibilitySpec.require": {"items": {"enum": ["position", "velocity", "acceleration"]}},
     "BaseRegionSpec.position_min": _VEC3,
     "BaseRegionSpec.position_max": _VEC3,
     "BaseRegionSpec.yaw_deg": {
@@ -136,6 +146,7 @@ REQUIRED = {
     "ScenarioSpec": ("robot", "path", "motion_law"),
     "RobotSpec": ("model",),  # and tool_frame or tool: the loader says so
     "ToolSpec": ("parent",),
+    "RedundancySpec": ("joint",),
     "BaseRegionSpec": ("position_min", "position_max"),
     "TruncatedConeSpec": ("apex", "nominal", "distance_tolerance", "angle_tolerance_deg"),
     "PoseBallSpec": ("position",),

@@ -40,6 +40,16 @@ class ToolSpec:
 
 
 @dataclass
+class RedundancySpec:
+    """``robot.redundancy``: a redundant arm's self-motion as search coordinates. The
+    joint's value at each via-point becomes one more coordinate, within ±tolerance_deg
+    of its value in the seed chain (and its limits); IK solves the other joints."""
+
+    joint: str = ""  #: the joint's name in the model
+    tolerance_deg: float = 0.0  #: how far (°) it may move from the seed chain's value
+
+
+@dataclass
 class RobotSpec:
     """The robot and its IK branch."""
 
@@ -57,6 +67,11 @@ class RobotSpec:
     base_position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     base_rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     base_region: Optional[BaseRegionSpec] = None  #: placement search: where the base may go
+    # The clearance check's spheres for collision shapes that are not spheres (boxes,
+    # cylinders, meshes) reach at most this far beyond them; hand-placed spheres stay.
+    sphere_tolerance: float = 0.01  #: m: generated collision spheres reach at most this beyond
+    #: a 7-joint arm: one joint's value per via-point is searched (RedundancySpec)
+    redundancy: Optional[RedundancySpec] = None
 
 
 @dataclass
@@ -127,22 +142,23 @@ class MinimaxSettings:
     regions in fractions of each coordinate's range; law nodes in node spacings)."""
 
     iterations: int = 500  #: SLP iterations at most
-    max_evaluations: int = 4000  #: evaluations at most, Jacobians included
+    max_evaluations: int = 4000  #: evaluations at most; an analytic Jacobian counts as 8
+    jacobian: str = "analytic"  #: "analytic" (exact, forward mode) or "finite_difference"
     trust_region: float = 0.02  #: initial half-width of the box |d| ≤ Δ
     trust_region_min: float = 1e-4  #: stop when Δ falls below this
     trust_region_max: float = 0.5
     grow: float = 2.0  #: Δ factor after a good step at the box's edge
     shrink: float = 0.4  #: Δ factor after a rejected or poor step
-    fd_step: float = 1e-3  #: forward-difference step (see the module's docstring)
+    fd_step: float = 1e-3  #: finite_difference: the forward-difference step
     active_fraction: float = 0.4  #: jerk peaks within this fraction of the max start the LP
     limit_fraction: float = 0.1  #: limit samples this close to a bound are linearised
     gain_floor: float = 1e-3  #: stop when the relative gain over gain_window iterations ...
     gain_window: int = 6  #: ... falls below gain_floor
-    branch_tol: float = 0.3  #: rad: a larger FD jump of a via q is an IK branch flip
+    branch_tol: float = 0.3  #: finite_difference, rad: a larger jump of a via q is a branch flip
     max_rounds: int = 20  #: constraint-generation rounds of one LP
     rows_per_round: int = 200  #: jerk rows added per round
     recoveries: int = 2  #: on a collapsed trust region, re-linearise this many times ...
-    recovery_fd_factor: float = 0.25  #: ... each with the FD step times this
+    recovery_fd_factor: float = 0.25  #: ... finite_difference: with the FD step times this
 
 
 @dataclass
@@ -220,6 +236,15 @@ class SweepSpec:
 
 
 @dataclass
+class FeasibilitySpec:
+    """``feasibility``: bounds the result must be checked against. A bound that no joint
+    has (no URDF carries acceleration limits) is otherwise only reported as
+    ``unchecked``; named here, it is an error."""
+
+    require: list[str] = field(default_factory=list)  #: position, velocity, acceleration
+
+
+@dataclass
 class ScenarioSpec:
     name: str = "scenario"
     robot: RobotSpec = field(default_factory=RobotSpec)
@@ -232,3 +257,4 @@ class ScenarioSpec:
     clearance: Optional[ClearanceSpec] = None  #: default with obstacles: 0.05 m, self too
     placement: Optional[PlacementSpec] = None  #: search the base pose in robot.base_region
     sweep: Optional[SweepSpec] = None  #: batch files: one task per value (drakerelax batch)
+    feasibility: Optional[FeasibilitySpec] = None  #: bounds that must be checked
