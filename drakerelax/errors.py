@@ -7,8 +7,6 @@ what is wrong, so the command line can print it as it is (exit code 2).
 import enum
 import math
 
-import numpy as np
-
 from drakerelax.limits import one_line, quote
 
 
@@ -123,6 +121,8 @@ def non_negative(value, what, error=DrakeRelaxError):
 
 def vector3(v, what, error=DrakeRelaxError):
     """``v`` as an array of 3 finite floats."""
+    import numpy as np  # here, not above: the command's --help imports this module
+
     try:
         v = np.asarray(v, float).reshape(-1)
     except (TypeError, ValueError, OverflowError):
@@ -134,6 +134,8 @@ def vector3(v, what, error=DrakeRelaxError):
 
 def unit(v, what, error=DrakeRelaxError):
     """``v`` normalised, if it is a finite non-zero vector."""
+    import numpy as np
+
     v = np.asarray(v, float)
     norm = np.linalg.norm(v)
     if not np.isfinite(norm) or norm < 1e-12:
