@@ -9,7 +9,7 @@ with ``base_frame: base`` and the X-ray source as ``robot.tool`` on ``tool0``. T
 bundled case A scenario (same kinematics, the source in the URDF) runs beside it: the
 two must give the same figures.
 
-Run from the checkout: ``PYTHONPATH=. /work/venv/bin/python benchmarks/bench_vendor_model.py``
+Run from the checkout: ``.venv/bin/python benchmarks/bench_vendor_model.py``
 """
 
 import argparse
