@@ -116,3 +116,51 @@ def test_the_time_left_of_a_run_stops_an_lp():
         rng.normal(size=80), A_ub=A, b_ub=b, bounds=[(-10, 10)] * 80, options={"maxiter": 5}
     )
     assert res.status == 1  # the iteration limit
+
+
+def test_an_lp_started_from_a_neighbours_basis_reaches_linprogs_optimum_in_fewer_pivots():
+    """The SLP's next LP: the same rows (by key) with perturbed coefficients, some rows
+    gone and some new. Started from the last LP's basis it reaches the optimum linprog
+    finds from scratch; its simplex iterations (work, not time) are fewer than a cold
+    start's on the same LP."""
+    rng = np.random.default_rng(11)
+    n, rows = 40, 900
+    for _ in range(3):
+        c = rng.normal(size=n)
+        A = rng.normal(size=(rows, n))
+        b = rng.uniform(0.1, 1.0, rows)
+        first = WarmLP(c, -np.ones(n), np.ones(n))
+        first.add_rows(A, b, keys=[("row", k) for k in range(rows)])
+        assert first.solve() is not None
+        basis = first.basis()
+        assert basis[1]  # some keyed rows bind
+        # The neighbour: 5 % of the coefficients moved a little, 50 rows gone, 50 new.
+        A2 = A + 0.02 * rng.normal(size=A.shape)
+        keep = np.arange(50, rows)
+        new = rng.normal(size=(50, n))
+        A2 = np.vstack([A2[keep], new])
+        b2 = np.concatenate([b[keep], rng.uniform(0.1, 1.0, 50)])
+        keys = [("row", int(k)) for k in keep] + [("new", k) for k in range(50)]
+        iterations = []
+        for start in (True, False):
+            lp = WarmLP(c, -np.ones(n), np.ones(n))
+            lp.add_rows(A2, b2, keys=keys)
+            if start:
+                lp.start_from(basis)
+            x = lp.solve()
+            ref = linprog(c, A_ub=A2, b_ub=b2, bounds=[(-1, 1)] * n, method="highs")
+            assert np.all(A2 @ x <= b2 + 1e-9)
+            assert abs(c @ x - ref.fun) <= 1e-9 * max(1.0, abs(ref.fun))
+            iterations.append(lp._highs.getInfo().simplex_iteration_count)
+        assert iterations[0] < iterations[1]
+
+
+def test_a_basis_of_another_width_is_ignored():
+    lp = WarmLP(np.ones(3), -np.ones(3), np.ones(3))
+    lp.add_rows(np.eye(3), np.ones(3), keys=["a", "b", "c"])
+    other = WarmLP(np.ones(2), -np.ones(2), np.ones(2))
+    other.add_rows(np.eye(2), np.ones(2), keys=["a", "b"])
+    other.solve()
+    lp.start_from(other.basis())  # two columns for three: no start, no error
+    x = lp.solve()
+    assert np.allclose(x, -1.0)

@@ -95,10 +95,15 @@ class Model:
         #: (values (E,), Jacobian (E, n)) of the jerk samples on their neighbouring pieces
         #: near the max (trajectory.tangents.PathLinearisation.across_knots), or None.
         self.across = None
+        #: (E, 3) (sample, joint, piece less the sample's own) of those, or None.
+        self.across_rows = None
 
 
-def analytic_model(evaluator, space, law, base, limit_fraction, across_fraction=0.4):
-    """The exact linearisation at ``base`` (see the module docstring).
+def analytic_model(
+    evaluator, space, law, base, limit_fraction, across_fraction=0.4, keep_across=None
+):
+    """The exact linearisation at ``base`` (see the module docstring); ``keep_across``
+    (sample, joint, ±1) rows on neighbouring pieces to include whatever their jerk.
 
     Raises
     ------
@@ -146,7 +151,7 @@ def analytic_model(evaluator, space, law, base, limit_fraction, across_fraction=
             dq.append(tangents[m] * span)
             columns.append(k)
     level = (1 - across_fraction) * np.max(np.abs(j0))
-    other, across = linear.across_knots(level)
+    other, across = linear.across_knots(level, keep_across)
     JT = np.zeros((space.n, j0.size))
     R = np.zeros((space.n, len(rows) + len(other)))
     if columns:
@@ -179,6 +184,10 @@ def analytic_model(evaluator, space, law, base, limit_fraction, across_fraction=
     evaluator.jacobians += 1
     model = Model(limits, j0, l0, JT.T, L, None, frozen)
     model.across = (across, R[:, first:].T.copy())
+    # (sample, joint, shift) of each: its piece less the sample's own, ±1.
+    model.across_rows = np.column_stack(
+        [other[:, 0], other[:, 1], other[:, 3] - linear.piece[other[:, 0]]]
+    )
     return model
 
 

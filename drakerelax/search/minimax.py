@@ -128,7 +128,12 @@ class _Minimax:
             self.spend(JACOBIAN_EVALUATIONS)
             try:
                 return analytic_model(
-                    self.evaluator, self.space, self.law, base, self.settings.limit_fraction
+                    self.evaluator,
+                    self.space,
+                    self.law,
+                    base,
+                    self.settings.limit_fraction,
+                    keep_across=self.lp.bound_across(),
                 )
             except DrakeRelaxError as error:
                 self.run.notes.append(f"minimax: a finite-difference Jacobian ({error})")

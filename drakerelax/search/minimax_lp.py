@@ -14,6 +14,10 @@ from drakerelax.search.linear_model import CLEARANCE_BAND, peaks
 from drakerelax.search.warm_lp import WarmLP, linprog
 
 
+def _is_jerk(key):
+    return isinstance(key, tuple) and key[0] == "jerk"
+
+
 def step_constraints(space, law, model, current, delta):
     """Bounds and all inequality rows (parameter sets and linearised limits)."""
     lo, hi, A, b = space.constraints(current.u, law, delta)
@@ -45,8 +49,18 @@ class EpigraphLP:
         self.settings, self.nq = settings, nq
         self.rows = None  # jerk rows that bound the last LP: they seed the next
         self._lp = None  # (model, A, b, WarmLP, its jerk rows) of the last step
+        self._basis = None  # the last solve's basis: the next linearisation's LP starts there
         #: LP solves (each constraint-generation round is one).
         self.solves = 0
+
+    def bound_across(self):
+        """(sample, joint, ±1) of the neighbouring-piece rows that bound the last LP:
+        the next linearisation computes them too (``analytic_model(keep_across=)``), so
+        its LP can start from this one's active set."""
+        if self._basis is None:
+            return None
+        keys = {key[1:4] for key in self._basis[1] if isinstance(key, tuple) and key[0] == "across"}
+        return np.array(sorted(keys), np.int64).reshape(-1, 3)
 
     def reset(self):
         self.rows, self._lp = None, None
@@ -66,37 +80,65 @@ class EpigraphLP:
         if self.rows is not None:
             rows = np.union1d(rows, self.rows).astype(int)
         lp, in_lp, in_across = self._lp_for(model, lo, hi, A, b)
+        fresh = lp.rows == len(b)
         v, G = (
             model.across if model.across is not None else (np.zeros(0), np.zeros((0, J.shape[1])))
         )
         across = np.concatenate([v, -v])
+        # A neighbouring piece's row is that sample and joint on that piece, of either sign.
+        across_rows = model.across_rows
+        if across_rows is not None:
+            across_keys = [("across", *map(int, row)) for row in across_rows]
+            across_keys = across_keys + [key + ("-",) for key in across_keys]
 
         def add(new):
             new = np.setdiff1d(new, in_lp).astype(int)
             sign = np.where(new < j0.size, 1.0, -1.0)[:, None]
-            lp.add_rows(np.hstack([sign * J[new % j0.size], -np.ones((new.size, 1))]), -signed[new])
+            lp.add_rows(
+                np.hstack([sign * J[new % j0.size], -np.ones((new.size, 1))]),
+                -signed[new],
+                keys=[("jerk", int(k)) for k in new],
+            )
             return np.union1d(in_lp, new).astype(int)
 
         def add_across(new):
             new = np.setdiff1d(new, in_across).astype(int)
             sign = np.where(new < v.size, 1.0, -1.0)[:, None]
-            lp.add_rows(np.hstack([sign * G[new % v.size], -np.ones((new.size, 1))]), -across[new])
+            lp.add_rows(
+                np.hstack([sign * G[new % v.size], -np.ones((new.size, 1))]),
+                -across[new],
+                keys=None if across_rows is None else [across_keys[k] for k in new],
+            )
             return np.union1d(in_across, new).astype(int)
 
         def worst(values, level, count):
             above = np.flatnonzero(values > level)
             return above[np.argsort(-values[above])[:count]]
 
+        carried = fresh and self._basis is not None
+        if carried:
+            # The rows that bound the last LP, where this model has them: the start's
+            # active set (WarmLP.start_from) needs its rows present.
+            bound = self._basis[1]
+            rows = np.union1d(rows, [k for kind, k in filter(_is_jerk, bound)]).astype(int)
         in_lp = add(rows)
         if across.size:
             level = (1 - settings.active_fraction) * np.max(signed)
-            in_across = add_across(worst(across, level, settings.rows_per_round))
+            first = worst(across, level, settings.rows_per_round)
+            if carried and across_rows is not None:
+                first = np.union1d(
+                    first, [k for k, key in enumerate(across_keys) if key in bound]
+                ).astype(int)
+            in_across = add_across(first)
+        if carried:
+            lp.start_from(self._basis)
         for _ in range(settings.max_rounds):
             x = lp.solve()
             self.solves += 1
             if x is None:
                 self._lp = None
                 return None
+            self._basis = lp.basis()
             d, t = x[:-1], x[-1]
             linear = j0 + J @ d
             model_signed = np.concatenate([linear, -linear])
@@ -133,7 +175,9 @@ class EpigraphLP:
         cost = np.zeros(n + 1)
         cost[-1] = 1.0
         lp = WarmLP(cost, bounds_lo, bounds_hi)
-        lp.add_rows(np.hstack([A, np.zeros((len(b), 1))]), b)
+        # A polygon side keeps its coefficients from step to step (its key); a limit
+        # row's change with the linearisation.
+        lp.add_rows(np.hstack([A, np.zeros((len(b), 1))]), b, keys=[row.tobytes() for row in A])
         return lp, np.zeros(0, int), np.zeros(0, int)
 
 

@@ -19,7 +19,7 @@ Warm-started, HiGHS once sat 17 minutes in one LP past a 360 s budget.
 
 import numpy as np
 import scipy.optimize
-from highspy import HighsModelStatus, _Highs
+from highspy import HighsBasis, HighsBasisStatus, HighsModelStatus, _Highs
 
 from drakerelax.errors import StopReason
 from drakerelax.search.core import Stop, time_left
@@ -85,12 +85,16 @@ class WarmLP:
         self._highs.addVars(self.n, np.asarray(lo, float), np.asarray(hi, float))
         self._highs.changeColsCost(self.n, self._columns, np.asarray(c, float))
         self.rows = 0
+        #: Per row, the key it was added with (None: none), for :meth:`start_from`.
+        self.keys = []
 
-    def add_rows(self, A, b):
-        """Add the rows A x ≤ b (A dense, (r, n))."""
+    def add_rows(self, A, b, keys=None):
+        """Add the rows A x ≤ b (A dense, (r, n)); ``keys`` name them for a later LP's
+        :meth:`start_from` (hashable, one per row)."""
         A = np.asarray(A, float)
         if A.shape[0] == 0:
             return
+        self.keys.extend([None] * A.shape[0] if keys is None else keys)
         nonzero = A != 0
         starts = np.concatenate([[0], np.cumsum(nonzero.sum(axis=1))[:-1]]).astype(np.int32)
         columns = np.nonzero(nonzero)[1].astype(np.int32)
@@ -104,6 +108,37 @@ class WarmLP:
             A[nonzero],
         )
         self.rows += A.shape[0]
+
+    def basis(self):
+        """The last solve's basis: (column statuses, {row key: status} of the keyed rows
+        at a bound), for :meth:`start_from` of another LP."""
+        basis = self._highs.getBasis()
+        rows = {
+            key: status
+            for key, status in zip(self.keys, basis.row_status)
+            if key is not None and status != HighsBasisStatus.kBasic
+        }
+        return list(basis.col_status), rows
+
+    def start_from(self, basis):
+        """Start the next solve from another LP's :meth:`basis`: its column statuses,
+        and its rows at a bound where this LP has a row of the same key (the others
+        basic, i.e. inactive).
+
+        The SLP's next linearisation has mostly the same rows (the same jerk samples,
+        the same polygon sides) with new coefficients, and its optimum mostly the same
+        active set: from the last basis, dual simplex needs a few pivots where a cold
+        start needs hundreds. The count of basic variables need not match (rows come
+        and go): HiGHS completes such an "alien" basis itself."""
+        columns, rows = basis
+        if len(columns) != self.n:
+            return
+        start = HighsBasis()
+        start.col_status = columns
+        start.row_status = [rows.get(key, HighsBasisStatus.kBasic) for key in self.keys]
+        start.alien = True
+        start.valid = True
+        self._highs.setBasis(start)
 
     def set_bounds(self, lo, hi):
         """New column bounds (the basis is kept)."""

@@ -227,9 +227,12 @@ class PathLinearisation:
         )
         return jerk, out
 
-    def across_knots(self, level):
+    def across_knots(self, level, keep=None):
         """The jerk of every sample on the pieces next to its own, where it reaches
-        ``level`` in magnitude: (rows (E, 4) as :meth:`via_tangents` takes them, values (E,)).
+        ``level`` in magnitude, and of the (sample, joint, shift) rows ``keep`` (E', 3),
+        shift ±1 the piece's offset from the sample's own (rows that bound the last LP,
+        whatever their value now): (rows (E, 4) as :meth:`via_tangents` takes them,
+        values (E,)).
 
         The re-spline's third derivative jumps at every knot (most at the via-points,
         where the joint spline's own does, and where the law is slow near the ends), so
@@ -247,7 +250,16 @@ class PathLinearisation:
             c3, c2, c1 = self.c[0][p], self.c[1][p], self.c[2][p]
             Q1, Q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
             jerk = 6 * c3 * sd3[n, None] + 3 * Q2 * (sd[n] * sdd[n])[:, None] + Q1 * sddd[n, None]
-            r, j = np.nonzero(np.abs(jerk) >= level)
+            selected = np.abs(jerk) >= level
+            if keep is not None and len(keep):
+                ks, kj, kshift = np.asarray(keep, np.int64).T
+                mine = kshift == shift
+                where = np.full(sigma.size, -1)
+                where[n] = np.arange(n.size)
+                at = where[ks[mine]]
+                ok_keep = at >= 0
+                selected[at[ok_keep], kj[mine][ok_keep]] = True
+            r, j = np.nonzero(selected)
             rows.append(np.column_stack([n[r], j, np.full(r.size, 3), p[r]]))
             values.append(jerk[r, j])
         return np.vstack(rows).astype(np.int64), np.concatenate(values)
