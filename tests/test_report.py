@@ -6,6 +6,7 @@ import html
 import os
 import re
 import shutil
+import signal
 import socket
 import subprocess
 import tempfile
@@ -254,7 +255,20 @@ def _chromium():
     return None
 
 
-def _run_chromium(binary, url, *mode):
+def _run_chromium(binary, url, *mode, attempts=3, timeout=240):
+    """Headless Chromium on ``url``; a run that hangs (headless Chromium now and then
+    never exits after --dump-dom or --screenshot, more often on a loaded machine) is
+    killed with its whole process group and run again with a fresh profile. The
+    timeout is a guard against a hang, not a measure of speed."""
+    for attempt in range(attempts):
+        try:
+            return _chromium_once(binary, url, mode, timeout)
+        except subprocess.TimeoutExpired:
+            if attempt == attempts - 1:
+                raise
+
+
+def _chromium_once(binary, url, mode, timeout):
     with tempfile.TemporaryDirectory() as profile:
         command = [
             binary,
@@ -272,7 +286,20 @@ def _run_chromium(binary, url, *mode):
             *mode,
             url,
         ]
-        return subprocess.run(command, capture_output=True, text=True, timeout=150)
+        process = subprocess.Popen(
+            command,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,  # its own group: the renderer and GPU processes too
+        )
+        try:
+            stdout, stderr = process.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.communicate()
+            raise
+        return subprocess.CompletedProcess(command, process.returncode, stdout, stderr)
 
 
 @pytest.fixture(scope="module")
