@@ -45,12 +45,7 @@ def check_output_file(path, *, force=False, sources=(), what="--out"):
     """
     path = Path(path)
     shown = quote(str(path))
-    try:
-        info = os.lstat(path)
-    except FileNotFoundError:
-        info = None
-    except OSError as error:
-        raise DrakeRelaxError(f"{what}: {shown}: {error.strerror}") from None
+    info = _lstat(path, what)
     if info is not None:
         if stat.S_ISLNK(info.st_mode):
             raise DrakeRelaxError(f"{what}: {shown} is a symbolic link; give the file itself")
@@ -73,12 +68,7 @@ def check_output_folder(path, what="--out"):
     """Raise DrakeRelaxError unless ``path`` is a folder or may become one (no symlink,
     file, device or FIFO there, nor on the way to it)."""
     path = Path(path)
-    try:
-        info = os.lstat(path)
-    except FileNotFoundError:
-        info = None
-    except OSError as error:
-        raise DrakeRelaxError(f"{what}: {quote(str(path))}: {error.strerror}") from None
+    info = _lstat(path, what)
     if info is not None:
         if stat.S_ISLNK(info.st_mode):
             raise DrakeRelaxError(
@@ -93,6 +83,17 @@ def check_output_folder(path, what="--out"):
                 raise DrakeRelaxError(f"{what}: {quote(str(parent))} is a file, not a folder")
             break
     return path
+
+
+def _lstat(path, what):
+    """``path``'s own status (a symlink's, not its target's), or None when nothing is
+    there; any other error is one line naming the path as given."""
+    try:
+        return os.lstat(path)
+    except FileNotFoundError:
+        return None
+    except OSError as error:
+        raise DrakeRelaxError(f"{what}: {quote(str(path))}: {error.strerror}") from None
 
 
 def _same(a, b):
