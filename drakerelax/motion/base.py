@@ -38,6 +38,12 @@ class MotionLaw:
     Spec = None
     duration = 0.0
 
+    @property
+    def breaks(self):
+        """Interior times where s⃛ may jump (a spline's nodes, a profile's phases): there
+        the joint jerk has two values, one from each side."""
+        return np.zeros(0)
+
     @classmethod
     def from_spec(cls, spec):
         """The law of a scenario entry: the spec's fields are the constructor's arguments."""

@@ -121,6 +121,10 @@ class SCurve(MotionLaw):
             self._bind()
 
     @property
+    def breaks(self):
+        return np.zeros(0) if self.path_length is None else self._times[1:-1]
+
+    @property
     def needs_path_length(self):
         return self.path_length is None
 

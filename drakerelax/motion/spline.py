@@ -52,6 +52,10 @@ class SplineLaw(MotionLaw):
         self._derivatives = [self._spline.derivative(k) for k in (1, 2, 3)]
         self.check(where)
 
+    @property
+    def breaks(self):
+        return self.times[1:-1]
+
     def _evaluate(self, t):
         return np.vstack([self._spline(t)] + [d(t) for d in self._derivatives])
 

@@ -20,6 +20,7 @@ import numpy as np
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.robot.ik_tangents import ik_tangents_many
 from drakerelax.search.core import Stop
+from drakerelax.trajectory.knot_ends import break_rows, knot_rows
 from drakerelax.trajectory.tangents import PathLinearisation, node_law_tangents
 
 #: Clearance intervals whose excess over the margin is below this (m) get LP rows.
@@ -152,6 +153,13 @@ def analytic_model(
             columns.append(k)
     level = (1 - across_fraction) * np.max(np.abs(j0))
     other, across = linear.across_knots(level, keep_across)
+    # And the jerk at the knots' times, which the grid does not see (trajectory/
+    # knot_ends.py): the LP bounds them with the samples' neighbours.
+    # and on both sides of the law's breaks.
+    knot_rows_, knot_values = knot_rows(linear, level, keep_across)
+    break_rows_, break_values = break_rows(linear, level, keep_across)
+    other = np.vstack([other, knot_rows_, break_rows_])
+    across = np.concatenate([across, knot_values, break_values])
     JT = np.zeros((space.n, j0.size))
     R = np.zeros((space.n, len(rows) + len(other)))
     if columns:
@@ -171,7 +179,7 @@ def analytic_model(
             JT[columns] = jerk.reshape(count, -1)
         R[columns] = out
     if space.n_law:
-        dlaw = node_law_tangents(law, base.samples.t) * space.spacing
+        dlaw = node_law_tangents(law, linear.row_t) * space.spacing
         jerk, out = linear.law_tangents(dlaw, rows, other)
         JT[space.n_path :] = jerk.reshape(space.n_law, -1)
         R[space.n_path :] = out
@@ -184,9 +192,10 @@ def analytic_model(
     evaluator.jacobians += 1
     model = Model(limits, j0, l0, JT.T, L, None, frozen)
     model.across = (across, R[:, first:].T.copy())
-    # (sample, joint, shift) of each: its piece less the sample's own, ±1.
+    # (sample, joint, shift) of each: its piece less the sample's own (±1; at a knot's
+    # time -1 or 0).
     model.across_rows = np.column_stack(
-        [other[:, 0], other[:, 1], other[:, 3] - linear.piece[other[:, 0]]]
+        [other[:, 0], other[:, 1], other[:, 3] - linear.own_piece(other[:, 0])]
     )
     return model
 

@@ -69,6 +69,7 @@ from drakerelax.search.minimax_lp import (
     step_constraints,
 )
 from drakerelax.search.parameter_sets import StepSpace
+from drakerelax.trajectory.knot_ends import max_jerk_off_grid
 
 
 class _Minimax:
@@ -110,6 +111,22 @@ class _Minimax:
         self.run.check_time()
         if self.used() + count > self.settings.max_evaluations:
             raise Stop(StopReason.EVALUATIONS)
+
+    def peak(self, evaluation):
+        """What the step minimises: the cost, and for the max jerk the max with the jerk
+        at the re-spline's knots and the law's breaks, which the grid does not see
+        (trajectory/knot_ends.py: with exact derivatives the SLP otherwise learns to hide
+        a peak between samples)."""
+        if self.evaluator.cost is not max_joint_jerk:
+            return evaluation.cost
+        peak = evaluation.__dict__.get("_peak")
+        if peak is None:
+            peak = evaluation._peak = max(evaluation.cost, max_jerk_off_grid(evaluation.trajectory))
+        return peak
+
+    def better(self, candidate, current):
+        """A lower cost (the reported one: the history stays monotone) and a lower peak."""
+        return candidate.cost < current.cost and self.peak(candidate) < self.peak(current)
 
     def evaluate(self, u, law, base):
         if law is None:
@@ -171,12 +188,13 @@ class _Minimax:
             if (
                 candidate is not None
                 and run.admissible(candidate, than=current)
-                and (candidate.cost < current.cost or frees_clearance(candidate, current))
+                and (self.better(candidate, current) or frees_clearance(candidate, current))
             ):
+                now = self.peak(current)
                 ratio = (
                     1.0
                     if predicted is None
-                    else (current.cost - candidate.cost) / max(current.cost - predicted, 1e-300)
+                    else (now - self.peak(candidate)) / max(now - predicted, 1e-300)
                 )
                 at_edge = np.max(np.abs(d)) > 0.9 * delta
                 current, model = candidate, None

@@ -131,6 +131,7 @@ def column_tangents(
     law,
     rows,
     rows_h,
+    rows_dt,
     jerk,
     out,
 ):
@@ -165,7 +166,10 @@ def column_tangents(
     rows : ndarray of int, shape (R, 4)
         Extra rows (sample, joint, order 0/1/2/3 for q, q̇, q̈, q⃛, piece) whose tangents
         go in ``out``, each on the piece given (the sample's own, or a neighbour's);
-        ``rows_h`` (R,) the sample's offset on that piece.
+        ``rows_h`` (R,) the sample's offset on that piece. Order 4 (5) is the jerk at
+        the time of the knot that starts (ends) the piece, the time moving with the knot:
+        the fixed-time jerk's tangent plus ``rows_dt`` (R,) times the knot's shift δx
+        (rows_dt = q⁗ / ṡ there: the time moves by δx / ṡ).
     jerk : ndarray, shape (K, N, nq)
         Filled with the jerk tangents.
     out : ndarray, shape (K, R)
@@ -237,7 +241,15 @@ def column_tangents(
             Q2 = 6.0 * c3 * hn + 2.0 * c2
             dQ1 = (3.0 * e3 * hn + 2.0 * e2) * hn + e1 + Q2 * dhn
             dQ2 = 6.0 * e3 * hn + 2.0 * e2 + 6.0 * c3 * dhn
-            if order == 0:
+            if order >= 4:  # at a moving knot: the fixed-time jerk, then the time shift
+                knot = a if order == 4 else a + 1
+                out[k, r] = (
+                    6.0 * e3 * sd3[n]
+                    + 3.0 * dQ2 * sd[n] * sdd[n]
+                    + dQ1 * sddd[n]
+                    + rows_dt[r] * dx[knot]
+                )
+            elif order == 0:
                 e0 = W[i_via, knots[a]] * dq[k, j]
                 out[k, r] = ((e3 * hn + e2) * hn + e1) * hn + e0 + Q1 * dhn
             elif order == 1:

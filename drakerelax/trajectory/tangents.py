@@ -23,6 +23,7 @@ from scipy.interpolate import CubicSpline
 
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.trajectory.builder import Resolution, _dense_layout, law_values
+from drakerelax.trajectory.knot_ends import break_times, knot_times
 
 
 def _position_jacobians(robot, Q):
@@ -172,9 +173,18 @@ class PathLinearisation:
         self.K5 = K5
 
     def set_law(self, motion_law, t):
-        """The samples' pieces and the law's values on the grid ``t``."""
+        """The samples' pieces and the law's values on the grid ``t``, at the knots'
+        times and beside the law's breaks (``row_t``: the grid, the knots, the breaks;
+        rows may stand at any)."""
         self.t = t
         self.law = law_values(motion_law, t)  # s, ṡ, ṡ², ṡ³, s̈, s⃛
+        self.knot_t = knot_times(motion_law, self.x)
+        self.break_t = break_times(motion_law)
+        self.row_t = np.concatenate([t, self.knot_t, self.break_t])
+        off_grid = law_values(motion_law, self.row_t[t.size :])
+        self.row_law = tuple(np.concatenate([a, b]) for a, b in zip(self.law, off_grid))
+        sigma = np.clip(self.row_law[0][t.size + self.x.size :], 0.0, 1.0)
+        self.break_piece = np.clip(np.searchsorted(self.x, sigma, "right") - 1, 0, self.x.size - 2)
         sigma = np.clip(self.law[0], 0.0, 1.0)
         self.piece = np.clip(np.searchsorted(self.x, sigma, "right") - 1, 0, self.x.size - 2)
         self.h = sigma - self.x[self.piece]
@@ -185,7 +195,9 @@ class PathLinearisation:
         direction k moving via configuration ``via[k]`` by ``dq[k]`` (nq,).
 
         ``rows`` (R, 3) holds (sample, joint, order) with order 0, 1, 2 for q, q̇, q̈;
-        ``other`` (E, 4) rows on another piece (:meth:`across_knots`), after them.
+        ``other`` (E, 4) rows on another piece (:meth:`across_knots`; ``knot_rows`` and
+        ``break_rows`` of trajectory/knot_ends.py), after them; a row's sample indexes
+        ``row_t`` (past the grid: a knot's time, or a break's side).
         ``jerk``: where to write the jerk tangents, (K, N, nq)."""
         from drakerelax.trajectory import tangent_kernels
 
@@ -199,7 +211,8 @@ class PathLinearisation:
         if other is not None:
             rows = np.vstack([rows, other])
         rows = np.ascontiguousarray(rows, np.int64)
-        rows_h = np.clip(self.law[0][rows[:, 0]], 0.0, 1.0) - self.x[rows[:, 3]]
+        rows_h = np.clip(self.row_law[0][rows[:, 0]], 0.0, 1.0) - self.x[rows[:, 3]]
+        rows_dt = self._knot_time_factors(rows, rows_h)
         out = np.empty((K, len(rows)))
         tangent_kernels.column_tangents(
             self.W,
@@ -219,13 +232,32 @@ class PathLinearisation:
             self.factors,
             self.piece,
             self.K5,
-            self.law[1:],
+            self.row_law[1:],
             rows,
             rows_h,
+            rows_dt,
             jerk,
             out,
         )
         return jerk, out
+
+    def _knot_time_factors(self, rows, h):
+        """q⁗ / ṡ of the rows at a moving knot (order 4 and 5; 0 for the others): the
+        jerk's rate of change along its piece, per unit knot shift δx (the knot's time
+        moves by δx / ṡ). On a piece q⃛ = 6 c₃ ṡ³ + 3 Q₂ ṡ s̈ + Q₁ s⃛, with Q₁ = Q̃′,
+        Q₂ = Q̃″ at offset h, so q⁗ = 36 c₃ ṡ² s̈ + 3 Q₂ s̈² + 4 Q₂ ṡ s⃛ (the law's s⁗ is
+        0 on its cubic pieces). Where the law rests (the path's ends, pinned) it is 0."""
+        factors = np.zeros(len(rows))
+        at_knot = np.flatnonzero(rows[:, 2] >= 4)
+        if at_knot.size:
+            n, j, a = rows[at_knot, 0], rows[at_knot, 1], rows[at_knot, 3]
+            _, sd, sd2, _, sdd, sddd = (v[n] for v in self.row_law)
+            c3, c2 = self.c[0][a, j], self.c[1][a, j]
+            q2 = 6 * c3 * h[at_knot] + 2 * c2
+            q4 = 36 * c3 * sd2 * sdd + 3 * q2 * sdd**2 + 4 * q2 * sd * sddd
+            moving = sd > 1e-9
+            factors[at_knot[moving]] = q4[moving] / sd[moving]
+        return factors
 
     def across_knots(self, level, keep=None):
         """The jerk of every sample on the pieces next to its own, where it reaches
@@ -253,7 +285,7 @@ class PathLinearisation:
             selected = np.abs(jerk) >= level
             if keep is not None and len(keep):
                 ks, kj, kshift = np.asarray(keep, np.int64).T
-                mine = kshift == shift
+                mine = (kshift == shift) & (ks < sigma.size)  # grid samples (not knots)
                 where = np.full(sigma.size, -1)
                 where[n] = np.arange(n.size)
                 at = where[ks[mine]]
@@ -264,6 +296,16 @@ class PathLinearisation:
             values.append(jerk[r, j])
         return np.vstack(rows).astype(np.int64), np.concatenate(values)
 
+    def own_piece(self, samples):
+        """The piece a row's sample is on: its own for a grid sample or a break's side,
+        the one starting at the knot for a knot's time."""
+        samples = np.asarray(samples, np.int64)
+        N, m = self.t.size, self.x.size
+        at_break = samples >= N + m
+        own = np.where(samples < N, self.piece[np.minimum(samples, N - 1)], samples - N)
+        own[at_break] = self.break_piece[samples[at_break] - N - m]
+        return own
+
     def path_derivatives(self):
         """Q', Q'', Q''' of the re-spline at the samples, each (N, nq)."""
         c3, c2, c1 = (self.c[k][self.piece] for k in range(3))
@@ -272,11 +314,13 @@ class PathLinearisation:
 
     def law_tangents(self, dlaw, rows, other=None):
         """Tangents of the jerk (K, N, nq) and of ``rows`` (K, R) along K changes of the
-        law, each given as (δs, δṡ, δs̈, δs⃛) on the grid, shape (K, 4, N); the path is
-        fixed (the samples move along it). ``other`` as for :meth:`via_tangents`."""
+        law, each given as (δs, δṡ, δs̈, δs⃛) at ``row_t`` (the grid, then the knots'
+        times), shape (K, 4, N + m); the path is fixed (the samples move along it).
+        ``other`` as for :meth:`via_tangents`."""
         Q1, Q2, Q3 = self.path_derivatives()
+        N = self.t.size
         _, sd, sd2, _, sdd, sddd = self.law
-        ds, dsd, dsdd, dsddd = (dlaw[:, k, :, None] for k in range(4))
+        ds, dsd, dsdd, dsddd = (dlaw[:, k, :N, None] for k in range(4))
         # The jerk's chain rule differentiated (the fourth path derivative is 0 on a piece).
         c1, c2, c11, c3 = sd[:, None], sd2[:, None], sdd[:, None], sddd[:, None]
         jerk = (
@@ -290,11 +334,11 @@ class PathLinearisation:
         if other is not None:
             rows = np.vstack([rows, other])
         n, j, order, p = rows.T
-        h = np.clip(self.law[0][n], 0.0, 1.0) - self.x[p]
+        h = np.clip(self.row_law[0][n], 0.0, 1.0) - self.x[p]
         c3, c2, c1 = self.c[0][p, j], self.c[1][p, j], self.c[2][p, j]
         q1, q2, q3 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2, 6 * c3
         ds, dsd, dsdd, dsddd = (dlaw[:, k, n] for k in range(4))
-        sd, sd2, sdd, sddd = sd[n], sd2[n], sdd[n], sddd[n]
+        _, sd, sd2, _, sdd, sddd = (v[n] for v in self.row_law)
         by_order = [
             q1 * ds,
             q2 * ds * sd + q1 * dsd,
@@ -304,7 +348,12 @@ class PathLinearisation:
             + q2 * ds * sddd
             + q1 * dsddd,
         ]
-        out = np.choose(order, by_order) if len(order) else np.zeros((len(dlaw), 0))
+        if not len(order):
+            return jerk, np.zeros((len(dlaw), 0))
+        out = np.choose(np.minimum(order, 3), by_order)
+        # A row at a moving knot: the knot stays (the path is fixed), its time moves by
+        # -δs / ṡ as the law changes there (see _knot_time_factors).
+        out -= self._knot_time_factors(rows, h) * ds
         return jerk, out
 
 

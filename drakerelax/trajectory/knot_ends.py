@@ -1,0 +1,146 @@
+"""The jerk at the re-spline's knots, from each side: what the cost grid does not see.
+
+The joint path is re-splined over σ at every dense sample (trajectory/builder.py), so
+on case A its 2,500 pieces last ≈ 3 ms each under the law, less than the 4 ms of the
+250 Hz cost grid: some pieces hold no sample at all. The third derivative of a cubic
+spline jumps at every knot, and a search that moves the path with exact derivatives
+finds that a jerk peak put inside such a piece costs nothing on the grid: case A's
+minimax once reported 0.201 rad/s³ for a trajectory whose jerk, sampled at 20 kHz,
+reached 0.384, next to via-point 5. On a piece the jerk is smooth and the pieces are
+short, so its values at both ends of every piece bound it (with the grid samples) to
+well under 1 %; :func:`knot_end_jerk` gives them. Where the law's own third derivative
+jumps (its nodes), the jerk has a value from each side, and the grid sees one:
+:func:`break_times`. Minimax minimises the max of all these with the grid's
+(search/minimax.py). The cost keeps its definition (DESIGN.md: the max over
+the sample grid), so the rubber band, which never sees these values, is unchanged.
+"""
+
+import numpy as np
+
+#: Samples of s(t) the knot times are interpolated from (then one Newton step).
+_TABLE = 8193
+
+
+def knot_times(motion_law, x):
+    """t_k with s(t_k) = x_k for knots ``x`` in [0, 1] (the first 0, the last T).
+
+    Interpolated in a table of s(t) and refined by one Newton step: the law's own
+    bisection (``MotionLaw.time_at``, 60 halvings) cost 20 ms for case A's 2,500
+    knots, as much as the rest of an evaluation. The time's error (≈ 1e-9 s) moves a
+    knot's jerk by q⁗·δt, far below the cost's round-off."""
+    table = motion_law.__dict__.get("_s_table")
+    if table is None:
+        t = np.linspace(0.0, motion_law.duration, _TABLE)
+        table = motion_law._s_table = (t, np.maximum.accumulate(motion_law.evaluate(t)[0]))
+    x = np.clip(np.asarray(x, float), 0.0, 1.0)
+    times = np.interp(x, table[1], table[0])
+    s, sd = motion_law.evaluate(times)[:2]
+    moving = sd > 1e-6  # at rest (the ends) a Newton step would fly off
+    times[moving] -= (s[moving] - x[moving]) / sd[moving]
+    times = np.clip(times, 0.0, motion_law.duration)
+    times[0], times[-1] = 0.0, motion_law.duration
+    return times
+
+
+def knot_end_jerk(trajectory):
+    """The jerk at every knot's time on the piece before it and the piece after it,
+    (2, m, nq): [0] the left piece's (NaN at the first knot), [1] the right's (NaN at
+    the last)."""
+    path = trajectory._path
+    x, c = path.x, path.c
+    m, nq = x.size, c.shape[2]
+    t = knot_times(trajectory.motion_law, x)
+    s, sd, sdd, sddd = (v[:, None] for v in trajectory.motion_law.evaluate(t))
+    sigma = np.clip(s, 0.0, 1.0)
+    c3, c2, c1 = c[0], c[1], c[2]  # piece a spans knots a and a + 1
+    out = np.full((2, m, nq), np.nan)
+    for side, knots, offset in ((0, slice(1, m), x[:-1, None]), (1, slice(0, m - 1), x[:-1, None])):
+        h = sigma[knots] - offset
+        q1, q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
+        out[side, knots] = (
+            6 * c3 * sd[knots] ** 3 + 3 * q2 * sd[knots] * sdd[knots] + q1 * sddd[knots]
+        )
+    return out
+
+
+def break_times(motion_law):
+    """Just before and just after each of the law's breaks (``MotionLaw.breaks``, where
+    s⃛ jumps), (2 b,): the jerk there from each side. The offset, 1e-9 of the duration,
+    changes s, ṡ, s̈ by nothing the cost can see, and s⃛ is constant on each side."""
+    b = np.asarray(motion_law.breaks, float)
+    epsilon = 1e-9 * motion_law.duration
+    return np.concatenate([b - epsilon, b + epsilon])
+
+
+def max_jerk_off_grid(trajectory):
+    """max |q⃛| where the cost grid may not look (rad/s³): both sides of every knot of
+    the re-spline, and both sides of every break of the law."""
+    peak = float(np.nanmax(np.abs(knot_end_jerk(trajectory))))
+    t = break_times(trajectory.motion_law)
+    if t.size:
+        peak = max(peak, float(np.max(np.abs(trajectory.evaluate(t)[3]))))
+    return peak
+
+
+def knot_rows(linear, level, keep=None):
+    """The LP's rows at every knot's time on the pieces before and after it, from a
+    :class:`~drakerelax.trajectory.tangents.PathLinearisation` ``linear``: where the
+    jerk reaches ``level`` in magnitude, and the (sample, joint, shift) rows ``keep``
+    past the grid. (rows (E, 4) for ``via_tangents``, values (E,)); a row's sample is
+    the grid's size plus the knot's index, its order 4 (the piece's start) or 5 (end)."""
+    N, m = linear.t.size, linear.x.size
+    _, sd, _, sd3, sdd, sddd = (v[N:, None] for v in linear.row_law)
+    sigma = np.clip(linear.row_law[0][N:], 0.0, 1.0)[:, None]
+    c3, c2, c1 = linear.c[0], linear.c[1], linear.c[2]
+    rows, values = [], []
+    for shift, knots in ((-1, slice(1, m)), (0, slice(0, m - 1))):
+        h = sigma[knots] - linear.x[:-1, None]  # piece a: knot a + 1 (left), a (right)
+        q1, q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
+        jerk = 6 * c3 * sd3[knots] + 3 * q2 * sd[knots] * sdd[knots] + q1 * sddd[knots]
+        selected = np.abs(jerk) >= level
+        if keep is not None and len(keep):
+            ks, kj, kshift = np.asarray(keep, np.int64).T
+            mine = (kshift == shift) & (ks >= N) & (ks < N + m)
+            selected[ks[mine] - N + shift, kj[mine]] = True  # row = piece
+        p, j = np.nonzero(selected)
+        k = p - shift  # the knot
+        order = 5 if shift == -1 else 4  # the piece's end or start, moving with it
+        rows.append(np.column_stack([N + k, j, np.full(p.size, order), p]))
+        values.append(jerk[p, j])
+    return np.vstack(rows).astype(np.int64), np.concatenate(values)
+
+
+def break_rows(linear, level, keep=None, reach=2):
+    """The jerk just before and after each of the law's breaks, on its own piece and
+    the ``reach`` pieces on each side, where it reaches ``level`` in magnitude, or
+    kept (``keep`` as for :func:`knot_rows`): (rows (E, 4), values (E,)).
+
+    The neighbours because a knot that moves past a break carries its piece over
+    it: the jerk at the knot then takes the law's s⃛ of the other side, a jump no
+    derivative sees; the piece's value beside the break, on that side, is the value
+    it jumps to."""
+    first = linear.t.size + linear.x.size
+    n = first + np.arange(linear.break_t.size)
+    _, sd, _, sd3, sdd, sddd = (v[n, None] for v in linear.row_law)
+    sigma = np.clip(linear.row_law[0][n], 0.0, 1.0)[:, None]
+    if keep is not None and len(keep):
+        ks, kj, kshift = np.asarray(keep, np.int64).T
+        kept = ks >= first
+    rows, values = [], []
+    for shift in range(-reach, reach + 1):
+        p = linear.break_piece + shift
+        ok = (p >= 0) & (p <= linear.x.size - 2)
+        p = np.clip(p, 0, linear.x.size - 2)
+        h = sigma - linear.x[p][:, None]
+        c3, c2, c1 = linear.c[0][p], linear.c[1][p], linear.c[2][p]
+        q1, q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
+        jerk = 6 * c3 * sd3 + 3 * q2 * sd * sdd + q1 * sddd
+        selected = (np.abs(jerk) >= level) & ok[:, None]
+        if keep is not None and len(keep):
+            mine = kept & (kshift == shift)
+            selected[ks[mine] - first, kj[mine]] = True
+            selected &= ok[:, None]
+        r, j = np.nonzero(selected)
+        rows.append(np.column_stack([n[r], j, np.full(r.size, 3), p[r]]))
+        values.append(jerk[r, j])
+    return np.vstack(rows).astype(np.int64), np.concatenate(values)
