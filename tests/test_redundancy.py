@@ -1,10 +1,11 @@
 """Redundant arms: ``robot.redundancy`` makes one joint's value at each via-point a search
 coordinate, and IK solves the rest.
 
-Two 7-joint fixtures written here from the bundled C-arm robot's kinematics: one with a
-tilting stand under the six-axis arm (the other six form an OPW arm with the tilt
-locked: closed form), one with an extra yaw joint in the forearm (between the six: Drake
-IK with the joint pinned). Each is run against the same task with the joint pinned
+Two 7-joint fixtures (tests/redundant_arms.py) from the bundled C-arm robot's
+kinematics: one with a tilting stand under the six-axis arm (the other six form an OPW
+arm with the tilt locked: closed form), one with an extra yaw joint in the forearm
+(between the six: Drake IK with the joint pinned). Each is run against the same task
+with the joint pinned
 (tolerance 0): the same initial path, a result no worse, every via-point inside its
 volume by Drake's forward kinematics of the saved q, and the joint where its coordinate
 says, within its band around the seed chain.
@@ -14,67 +15,12 @@ import math
 
 import numpy as np
 import pytest
+from redundant_arms import redundant_scenario
 from small_case import small_carm_yaml
 
 import drakerelax as dr
 from drakerelax.errors import ScenarioError
-from drakerelax.robot import models_dir
 from drakerelax.search.parameter_sets import StepSpace
-
-CARM_Q_SEED = [-0.454, -0.198, 0.327, -1.314, -0.471, 1.983]
-
-
-def _tilting_stand(text):
-    stand = """
-  <link name="stand"/>
-  <joint name="tilt" type="revolute">
-    <parent link="stand"/><child link="base_link"/>
-    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-0.4" upper="0.4" velocity="1.0" effort="1000"/>
-  </joint>
-"""
-    return text.replace('<link name="base_link">', stand + '  <link name="base_link">', 1)
-
-
-def _forearm_yaw(text):
-    old = """    <parent link="link_3"/>
-    <child link="link_4"/>
-    <origin xyz="0.5 0 0.041" rpy="0 0 0"/>"""
-    assert old in text
-    yaw = """  <link name="link_3b"/>
-  <joint name="yaw" type="revolute">
-    <parent link="link_3"/><child link="link_3b"/>
-    <origin xyz="0.25 0 0.041" rpy="0 0 0"/><axis xyz="0 0 1"/>
-    <limit lower="-0.4" upper="0.4" velocity="1.0" effort="1000"/>
-  </joint>
-"""
-    new = """    <parent link="link_3b"/>
-    <child link="link_4"/>
-    <origin xyz="0.25 0 0" rpy="0 0 0"/>"""
-    return text.replace(old, new).replace(
-        '  <joint name="joint_a4"', yaw + '  <joint name="joint_a4"'
-    )
-
-
-def _scenario(tmp_path, kind, joint, tolerance_deg, base_frame, cones=None):
-    source = (models_dir() / "robots" / "carm_robot.urdf").read_text()
-    path = tmp_path / f"{kind}.urdf"
-    path.write_text((_tilting_stand if kind == "stand" else _forearm_yaw)(source))
-    robot = dr.Robot(path, "xray_source", base_frame=base_frame)
-    extra = "tilt" if kind == "stand" else "yaw"
-    seed = dict(zip([f"joint_a{k}" for k in range(1, 7)], CARM_Q_SEED), **{extra: 0.0})
-    q_seed = [seed[name] for name in robot.joint_names]
-    text = small_carm_yaml(model=str(path)).replace(
-        "base_frame: base_link", f"base_frame: {base_frame}"
-    )
-    text = text.replace(f"q_seed: [{', '.join(map(str, CARM_Q_SEED))}]", f"q_seed: {q_seed}")
-    text = text.replace("acceleration_limits: [2.5, 2.5, 2.5, 7.0, 7.0, 10.0]", "")
-    text = text.replace(
-        "robot:\n", f"robot:\n  redundancy: {{joint: {joint}, tolerance_deg: {tolerance_deg}}}\n"
-    )
-    if cones is not None:
-        text = text.replace("stop_deg: 30", f"stop_deg: {-30 + 10 * (cones - 1)}")
-    return dr.scenario_from_yaml(text, base_dir=tmp_path)
 
 
 def _check_via_points(scenario, result, joint, tolerance_deg):
@@ -92,8 +38,8 @@ def _check_via_points(scenario, result, joint, tolerance_deg):
 @pytest.fixture(scope="module")
 def stand_runs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("stand")
-    pinned = _scenario(tmp, "stand", "tilt", 0, "stand")
-    free = _scenario(tmp, "stand", "tilt", 8, "stand")
+    pinned = redundant_scenario(tmp, "stand", "tilt", 0, "stand")
+    free = redundant_scenario(tmp, "stand", "tilt", 8, "stand")
     runs = {}
     for name, scenario in (("pinned", pinned), ("free", free)):
         runs[name] = dr.optimize(scenario, "minimax", max_evaluations=300)
@@ -133,8 +79,8 @@ def test_both_methods_see_the_coordinate(stand_runs):
 
 
 def test_middle_joint_drake_ik_no_worse_than_pinned(tmp_path):
-    pinned = _scenario(tmp_path, "yaw", "yaw", 0, "base_link", cones=4)
-    free = _scenario(tmp_path, "yaw", "yaw", 5, "base_link", cones=4)
+    pinned = redundant_scenario(tmp_path, "yaw", "yaw", 0, "base_link", cones=4)
+    free = redundant_scenario(tmp_path, "yaw", "yaw", 5, "base_link", cones=4)
     assert "Drake's IK with it pinned" in free.redundancy_note
     assert "lies between them" in free.redundancy_note
     for method, settings in (
@@ -152,7 +98,7 @@ def test_middle_joint_drake_ik_no_worse_than_pinned(tmp_path):
 
 def test_bad_redundancy_is_one_line(tmp_path):
     with pytest.raises(ScenarioError, match=r"^robot\.redundancy\.joint: unknown joint 'elbow'"):
-        _scenario(tmp_path, "stand", "elbow", 5, "stand")
+        redundant_scenario(tmp_path, "stand", "elbow", 5, "stand")
     with pytest.raises(ScenarioError, match=r"^robot\.redundancy: the model has 6 joints"):
         dr.scenario_from_yaml(
             small_carm_yaml().replace(

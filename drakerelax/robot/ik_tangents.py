@@ -9,6 +9,13 @@ pose map along u. For a six-joint arm J is square; near a singularity it is
 ill-conditioned and dq/du is not a usable derivative (the IK may also switch branch
 under a finite step): :func:`ik_tangents` then says so instead of returning it.
 
+A redundant arm's via-point (``robot.redundancy``,
+:class:`~drakerelax.volumes.redundant_joint.WithRedundantJoint`) holds joint j at its
+last coordinate δ and solves the other joints, so its solution is a function of
+(u_volume, δ): with J_rest the 6 × 6 tool Jacobian without column j, a pose coordinate
+has dq_j = 0 and J_rest dq_rest = V, and δ has dq_j = 1 and J_rest dq_rest = −J_j (the
+tool held still while joint j turns). The conditioning guard is then that of J_rest.
+
 The pose map's own derivative is in closed form for the truncated cone and the pose
 ball (:func:`pose_velocities`: the rotation vectors' left Jacobian, and the angular
 velocity of the cone's zero-roll frame as its approach axis turns); any other volume type
@@ -116,21 +123,54 @@ def tool_jacobian(robot, q):
     )
 
 
+def _held(volume, u, coordinates):
+    """(the joint held at the volume's last coordinate or None, the volume whose pose map
+    moves, its parameters, its coordinates among ``coordinates``, its parameter count)."""
+    joint = getattr(volume, "joint_index", None)
+    if joint is None:
+        return None, volume, u, coordinates, None
+    pose, count = volume.volume, volume.volume.num_parameters
+    return joint, pose, np.asarray(u, float)[:count], [j for j in coordinates if j < count], count
+
+
+def _held_rhs(J, joint, V, coordinates, count):
+    """The right-hand sides (6, len) of a held-joint via-point in ``coordinates`` order:
+    V along a pose coordinate (j < count), −J_j along the joint's own."""
+    pose = iter(V)
+    return np.array([-J[:, joint] if j >= count else next(pose) for j in coordinates]).T
+
+
+def _held_solution(dq_rest, joint, coordinates, count):
+    """dq (len, nq) from the other joints' dq_rest (len, nq − 1): dq_j = 1 along the
+    joint's coordinate, 0 along the pose's."""
+    dq = np.insert(dq_rest, joint, 0.0, axis=1)
+    dq[[m for m, j in enumerate(coordinates) if j >= count], joint] = 1.0
+    return dq
+
+
 def ik_tangents(robot, volume, u, q, coordinates):
-    """dq/du[j] for each j in ``coordinates`` at the IK solution ``q`` of ``volume.pose(u)``.
+    """dq/du[j] for each j in ``coordinates`` at the IK solution ``q`` of ``volume.pose(u)``
+    (for a held redundant joint, of the pose and that joint's value).
 
     Returns
     -------
     dq : ndarray, shape (len(coordinates), nq), or None
-        None when the tool Jacobian is singular there (condition > SINGULAR_CONDITION)
-        or not square (a redundant arm: its IK solution is no function of u alone).
+        None when the tool Jacobian (without a held joint's column) is singular there
+        (condition > SINGULAR_CONDITION) or not square (a redundant arm with no joint
+        held: its IK solution is no function of u alone).
     """
     J = tool_jacobian(robot, q)
-    if J.shape[0] != J.shape[1]:
+    joint, pose, u_pose, pose_coordinates, count = _held(volume, u, coordinates)
+    A = J if joint is None else np.delete(J, joint, axis=1)
+    if A.shape[0] != A.shape[1]:
         return None
-    if not np.linalg.cond(J) < SINGULAR_CONDITION:
+    if not np.linalg.cond(A) < SINGULAR_CONDITION:
         return None
-    return np.linalg.solve(J, pose_velocities(volume, u, coordinates).T).T
+    if joint is None:
+        return np.linalg.solve(J, pose_velocities(volume, u, coordinates).T).T
+    V = pose_velocities(pose, u_pose, pose_coordinates)
+    dq_rest = np.linalg.solve(A, _held_rhs(J, joint, V, coordinates, count)).T
+    return _held_solution(dq_rest, joint, coordinates, count)
 
 
 def _cross(a, b):
@@ -193,28 +233,42 @@ def ik_tangents_many(robot, volumes, us, qs, coordinates):
     The cones of one parameter count are taken together (their closed form stacked)."""
     if not len(volumes):
         return []
+    held = [_held(v, u, c) for v, u, c in zip(volumes, us, coordinates)]
     J = np.array([tool_jacobian(robot, q) for q in qs])
-    if J.shape[1] != J.shape[2]:
+    A = [J[m] if h[0] is None else np.delete(J[m], h[0], axis=1) for m, h in enumerate(held)]
+    square = np.array([a.shape[0] == a.shape[1] for a in A])
+    if not square.any():
         return [None] * len(volumes)
-    singular_values = np.linalg.svd(J, compute_uv=False)
-    regular = singular_values[:, -1] * SINGULAR_CONDITION > singular_values[:, 0]
+    size = J.shape[1]
+    A = np.array([a if ok else np.eye(size) for a, ok in zip(A, square)])
+    singular_values = np.linalg.svd(A, compute_uv=False)
+    regular = (singular_values[:, -1] * SINGULAR_CONDITION > singular_values[:, 0]) & square
     from drakerelax.volumes import TruncatedCone
 
     V = [None] * len(volumes)
     groups = {}
-    for m, volume in enumerate(volumes):
-        if type(volume) is TruncatedCone:
-            groups.setdefault(volume.num_parameters, []).append(m)
+    for m, (_, pose, u, pose_coordinates, _) in enumerate(held):
+        if type(pose) is TruncatedCone:
+            groups.setdefault(pose.num_parameters, []).append(m)
         else:
-            V[m] = pose_velocities(volume, us[m], coordinates[m])
+            V[m] = pose_velocities(pose, u, pose_coordinates)
     for members in groups.values():
-        stacked = _cones_velocities([volumes[m] for m in members], [us[m] for m in members])
+        stacked = _cones_velocities([held[m][1] for m in members], [held[m][2] for m in members])
         for row, m in enumerate(members):
-            V[m] = stacked[row, coordinates[m]]
+            V[m] = stacked[row, held[m][3]]
     # One stacked solve: each via-point's right-hand sides padded to the widest.
-    width = max(len(v) for v in V)
-    rhs = np.zeros((len(volumes), J.shape[1], width))
-    for m, v in enumerate(V):
-        rhs[m, :, : len(v)] = v.T
-    dq = np.linalg.solve(np.where(regular[:, None, None], J, np.eye(J.shape[1])), rhs)
-    return [dq[m, :, : len(V[m])].T if regular[m] else None for m in range(len(volumes))]
+    width = max(len(c) for c in coordinates)
+    rhs = np.zeros((len(volumes), size, width))
+    for m, (joint, _, _, _, count) in enumerate(held):
+        if joint is None:
+            rhs[m, :, : len(V[m])] = V[m].T
+        else:
+            rhs[m, :, : len(coordinates[m])] = _held_rhs(J[m], joint, V[m], coordinates[m], count)
+    dq = np.linalg.solve(np.where(regular[:, None, None], A, np.eye(size)), rhs)
+    out = []
+    for m, (joint, _, _, _, count) in enumerate(held):
+        dq_m = dq[m, :, : len(coordinates[m])].T
+        if regular[m] and joint is not None:
+            dq_m = _held_solution(dq_m, joint, coordinates[m], count)
+        out.append(dq_m if regular[m] else None)
+    return out
