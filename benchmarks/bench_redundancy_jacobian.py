@@ -5,7 +5,8 @@ For each fixture, with the joint pinned (tolerance 0) and free, and each Jacobia
 cost, evaluations, Jacobians, and CPU time as a ratio to the reference Drake IK solve
 (bench_pipeline.reference_solver, on case A, timed in the same run, in CPU time as
 bench_jacobian.py does: those ratios do not depend on the load). Also one Jacobian of
-each kind at the fixture's start, in evaluations' CPU time. The budgets are issue 21's
+each kind at the fixture's start, in evaluations' CPU time. Each run is repeated
+(REPEATS) and its CPU time is the median. The budgets are issue 21's
 (the tilting stand 300 evaluations, the forearm yaw 120), then the default (4,000: to
 minimax's own stop).
 
@@ -13,6 +14,7 @@ Run: ``PYTHONPATH=. python benchmarks/bench_redundancy_jacobian.py``.
 """
 
 import itertools
+import statistics
 import sys
 import tempfile
 import time
@@ -39,6 +41,8 @@ FIXTURES = [
         120,
     ),
 ]
+#: Runs of each minimax (its CPU time is their median).
+REPEATS = 3
 
 
 def jacobian_cpu(scenario):
@@ -85,10 +89,15 @@ def main():
             for band, limit, jacobian in itertools.product(
                 (0, tolerance), (budget, None), ("analytic", "finite_difference")
             ):
-                scenario = redundant_scenario(Path(tmp), tolerance_deg=band, **spec)
-                c0 = time.process_time()
-                result = dr.optimize(scenario, "minimax", max_evaluations=limit, jacobian=jacobian)
-                cpu = (time.process_time() - c0) * 1e3
+                times = []
+                for _ in range(REPEATS):  # (the same result each time: a median CPU time)
+                    scenario = redundant_scenario(Path(tmp), tolerance_deg=band, **spec)
+                    c0 = time.process_time()
+                    result = dr.optimize(
+                        scenario, "minimax", max_evaluations=limit, jacobian=jacobian
+                    )
+                    times.append((time.process_time() - c0) * 1e3)
+                cpu = statistics.median(times)
                 notes = [n for n in result.notes if "finite-difference" in n]
                 limit = limit or (scenario.optimizer.minimax or MinimaxSettings()).max_evaluations
                 print(

@@ -128,6 +128,22 @@ def test_seven_joints_without_a_held_joint_have_no_tangent(free):
     assert ik_tangents_many(scenario.robot, [bare], [u], [base.q[0]], [[0, 1]]) == [None]
 
 
+def test_a_wrist_singularity_of_the_other_six_is_guarded(free):
+    """joint_a5 at 0 lines up the wrist's first and last axes (a spherical wrist): the six
+    other joints' Jacobian is singular there, whatever the held joint does, so the
+    via-point gets no tangent (it is frozen for the step); 0.3 rad away it does."""
+    _, scenario = free
+    robot, volume = scenario.robot, scenario.volumes[0]
+    base = dr.Evaluator.of(scenario).initial()
+    coordinates = list(range(volume.num_parameters))
+    for wrist, expected_none in ((0.0, True), (0.3, False)):
+        q = base.q[0].copy()
+        q[robot.joint_names.index("joint_a5")] = wrist
+        one = ik_tangents(robot, volume, base.u[0], q, coordinates)
+        many = ik_tangents_many(robot, [volume], [base.u[0]], [q], [coordinates])[0]
+        assert (one is None) == expected_none and (many is None) == expected_none, wrist
+
+
 def test_model_matches_central_differences_on_the_stand(monkeypatch):
     """Every column (the joint's offsets and the cones') of the jerk and limit rows
     against central differences of evaluations, at two random interior points.
