@@ -92,9 +92,9 @@ class _Minimax:
             why = "the cost is no function of the jerk samples alone"
         elif self.evaluator.clearance is not None:
             why = "clearance rows have no exact Jacobian yet"
-        elif self.evaluator.robot.num_positions - self._held_joints() != 6:
+        elif self.evaluator.robot.num_positions - self._held_joint_count() != 6:
             why = "the arm is not six-jointed (its IK is no function of the pose alone)"
-            if self._held_joints():
+            if self._held_joint_count():
                 why = "the arm has more than six joints besides its robot.redundancy joint"
         elif getattr(self.evaluator.motion_law, "needs_path_length", False):
             why = "the law depends on the path length"
@@ -102,7 +102,7 @@ class _Minimax:
             run.notes.append(f"minimax: finite-difference Jacobians ({why})")
         return not why
 
-    def _held_joints(self):
+    def _held_joint_count(self):
         """1 when every via-point holds a redundant joint (``robot.redundancy``), else 0."""
         volumes = self.evaluator.volumes
         held = [getattr(v, "joint_index", None) is not None for v in volumes]
