@@ -4,8 +4,9 @@ evaluations) on cases A, B, C and the patient case P, against the best cost know
 For each task and method: the cost, the evaluations and analytic Jacobians spent (the
 budget counts a Jacobian as 8 evaluations), the stop reason, the wall and CPU time of
 this process, and the ratio to the best known (targets: minimax ≤ 1.25, global ≤ 1.05).
-Each result's max jerk is re-derived by third differences of its positions at 250 Hz,
-and its feasibility printed.
+Each result's max jerk is re-derived on a 20 kHz grid (every re-spline piece holds
+samples there; DESIGN.md: refining a resolution must leave the cost within 1 %), and by
+third differences of its positions at 250 Hz; its feasibility is printed.
 
 Run: ``PYTHONPATH=. python benchmarks/bench_global.py [--only A B] [--methods minimax]``
 (global takes 5–20 minutes a task on one core).
@@ -37,13 +38,15 @@ def run(name, method):
     result = dr.optimize(scenario, method=method)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     rederived = third_difference_jerk(result.trajectory, 250.0)
+    dense = float(abs(result.trajectory.sample(20_000.0).qddd).max())
     used = result.evaluations + 8 * result.jacobians
     print(
         f"{name} {method:8s} {result.initial_cost:8.4f} -> {result.cost:.5g}"
         f" ({result.cost / BEST_KNOWN[name]:.3f}x best known {BEST_KNOWN[name]})"
         f" | {result.evaluations} evaluations + {result.jacobians} Jacobians = {used} budget"
         f" | {wall:.1f} s wall, {cpu:.1f} s CPU | {result.stopped_by.value}"
-        f" | feasible {result.feasibility.ok} | third-difference jerk {rederived:.5g}",
+        f" | feasible {result.feasibility.ok} | jerk at 20 kHz {dense:.5g}"
+        f" ({dense / result.cost:.4f}x), third differences {rederived:.5g}",
         flush=True,
     )
     return result

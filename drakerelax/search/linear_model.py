@@ -20,11 +20,14 @@ import numpy as np
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.robot.ik_tangents import ik_tangents_many
 from drakerelax.search.core import Stop
-from drakerelax.trajectory.knot_ends import break_rows, knot_rows
+from drakerelax.trajectory.knot_ends import break_rows, knot_rows, off_grid_values
 from drakerelax.trajectory.tangents import PathLinearisation, node_law_tangents
 
 #: Clearance intervals whose excess over the margin is below this (m) get LP rows.
 CLEARANCE_BAND = 0.05
+#: Jerk values off the sample grid (neighbouring pieces, knots, law breaks) within this
+#: fraction of the max get LP rows.
+ACROSS_FRACTION = 0.4
 #: What one analytic Jacobian counts against ``max_evaluations``: a fixed number, so the
 #: budget is predictable; about its cost in evaluations' time on case A
 #: (benchmarks/bench_jacobian.py).
@@ -101,7 +104,7 @@ class Model:
 
 
 def analytic_model(
-    evaluator, space, law, base, limit_fraction, across_fraction=0.4, keep_across=None
+    evaluator, space, law, base, limit_fraction, across_fraction=None, keep_across=None
 ):
     """The exact linearisation at ``base`` (see the module docstring); ``keep_across``
     (sample, joint, ±1) rows on neighbouring pieces to include whatever their jerk.
@@ -151,7 +154,7 @@ def analytic_model(
             via.append(i)
             dq.append(tangents[m] * span)
             columns.append(k)
-    level = (1 - across_fraction) * np.max(np.abs(j0))
+    level = (1 - (across_fraction or ACROSS_FRACTION)) * np.max(np.abs(j0))
     other, across = linear.across_knots(level, keep_across)
     # And the jerk at the knots' times, which the grid does not see (trajectory/
     # knot_ends.py): the LP bounds them with the samples' neighbours.
@@ -218,6 +221,14 @@ def finite_difference_model(search, base):
     L = [np.zeros((v.size, space.n)) for v in l0]
     g = np.zeros(space.n)
     frozen = np.zeros(space.n, bool)
+    # The jerk off the grid near the max (trajectory/knot_ends.py), differenced too.
+    every = off_grid_values(base.trajectory)
+    chosen = np.flatnonzero(np.abs(every) >= (1 - ACROSS_FRACTION) * np.max(np.abs(j0)))
+    off0 = every[chosen]
+
+    def off_grid(trial):
+        return off_grid_values(trial.trajectory)[chosen]
+
     fd_step = search.fd_step
     signs = {k: list(space.fd_signs(base.u, k, fd_step)) for k in range(space.n)}
     columns, pending = {}, [k for k in range(space.n) if signs[k]]
@@ -243,7 +254,7 @@ def finite_difference_model(search, base):
                     trial = evaluator.evaluate_motion_law(law_k, base)
                 except DrakeRelaxError:
                     continue
-                trials[k] = (sample_values(trial, limits), trial.cost, h)
+                trials[k] = (sample_values(trial, limits), trial.cost, h, off_grid(trial))
         chunk = evaluator.chunk
         for first in range(0, len(path), chunk):
             part = path[first : first + chunk]
@@ -258,20 +269,24 @@ def finite_difference_model(search, base):
                 if np.max(np.abs(trial.q[i] - base.q[i])) > settings.branch_tol:
                     continue  # the IK jumped branch: not a derivative
                 step = space.step_of(k, base.u, u)
-                trials[k] = (sample_values(trial, limits), trial.cost, step)
+                trials[k] = (sample_values(trial, limits), trial.cost, step, off_grid(trial))
         for k in batch:
             if k in trials and abs(trials[k][2]) > 1e-3 * fd_step:
                 columns[k] = trials[k]
         if rest:
             raise Stop(StopReason.EVALUATIONS)
         pending = [k for k in batch if k not in columns and signs[k]]
+    G = np.zeros((off0.size, space.n))
     for k in range(space.n):
         if k not in columns:
             frozen[k] = True  # a zero column: keep the coordinate still this step
             continue
-        (jt, lt), cost, step = columns[k]
+        (jt, lt), cost, step, off = columns[k]
         JT[k] = (jt - j0) / step
         for m in range(len(L)):
             L[m][:, k] = (lt[m] - l0[m]) / step
         g[k] = (cost - base.cost) / step
-    return Model(limits, j0, l0, JT.T, L, g, frozen)
+        G[:, k] = (off - off0) / step
+    model = Model(limits, j0, l0, JT.T, L, g, frozen)
+    model.across = (off0, G)
+    return model

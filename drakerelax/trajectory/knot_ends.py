@@ -72,6 +72,17 @@ def break_times(motion_law):
     return np.concatenate([b - epsilon, b + epsilon])
 
 
+def off_grid_values(trajectory):
+    """Every jerk value of :func:`max_jerk_off_grid`, flat and in a fixed order for a
+    path of the same shape (knot, side, joint; then break side, joint): what a finite
+    difference of two paths compares. The ends' missing sides count 0."""
+    knots = np.nan_to_num(knot_end_jerk(trajectory), nan=0.0).ravel()
+    t = break_times(trajectory.motion_law)
+    if not t.size:
+        return knots
+    return np.concatenate([knots, trajectory.evaluate(t)[3].ravel()])
+
+
 def max_jerk_off_grid(trajectory):
     """max |q⃛| where the cost grid may not look (rad/s³): both sides of every knot of
     the re-spline, and both sides of every break of the law."""
