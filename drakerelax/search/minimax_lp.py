@@ -13,9 +13,17 @@ from drakerelax.evaluation.costs import rms_joint_jerk
 from drakerelax.search.linear_model import CLEARANCE_BAND, peaks
 from drakerelax.search.warm_lp import WarmLP, linprog
 
+#: Keys of the LP's rows (WarmLP.start_from): a jerk row's is its signed sample index,
+#: an off-grid row's this plus a code of (sample, joint, shift, sign), a fixed row's
+#: its coefficients' bytes.
+_ACROSS = 1 << 40
 
-def _is_jerk(key):
-    return isinstance(key, tuple) and key[0] == "jerk"
+
+def _across_keys(rows, nq):
+    """The keys of off-grid rows (E, 3) (sample, joint, shift), + then − sign: (2 E,)."""
+    rows = np.asarray(rows, np.int64)
+    code = ((rows[:, 0] * nq + rows[:, 1]) * 8 + (rows[:, 2] + 4)) * 2 + _ACROSS
+    return np.concatenate([code, code + 1])
 
 
 def step_constraints(space, law, model, current, delta):
@@ -54,13 +62,17 @@ class EpigraphLP:
         self.solves = 0
 
     def bound_across(self):
-        """(sample, joint, ±1) of the neighbouring-piece rows that bound the last LP:
-        the next linearisation computes them too (``analytic_model(keep_across=)``), so
-        its LP can start from this one's active set."""
+        """(sample, joint, shift) of the off-grid rows that bound the last LP: the next
+        linearisation computes them too (``analytic_model(keep_across=)``), so its LP
+        can start from this one's active set."""
         if self._basis is None:
             return None
-        keys = {key[1:4] for key in self._basis[1] if isinstance(key, tuple) and key[0] == "across"}
-        return np.array(sorted(keys), np.int64).reshape(-1, 3)
+        codes = np.array(
+            [k for k in self._basis[1] if isinstance(k, int) and k >= _ACROSS], np.int64
+        )
+        rest = (codes - _ACROSS) >> 1
+        shift, rest = rest % 8 - 4, rest // 8
+        return np.column_stack([rest // self.nq, rest % self.nq, shift]).astype(np.int64)
 
     def reset(self):
         self.rows, self._lp = None, None
@@ -85,11 +97,10 @@ class EpigraphLP:
             model.across if model.across is not None else (np.zeros(0), np.zeros((0, J.shape[1])))
         )
         across = np.concatenate([v, -v])
-        # A neighbouring piece's row is that sample and joint on that piece, of either sign.
+        # An off-grid row's key: its sample, joint and piece shift, and its sign.
         across_rows = model.across_rows
         if across_rows is not None:
-            across_keys = [("across", *map(int, row)) for row in across_rows]
-            across_keys = across_keys + [key + ("-",) for key in across_keys]
+            across_keys = _across_keys(across_rows, nq)
 
         def add(new):
             new = np.setdiff1d(new, in_lp).astype(int)
@@ -97,7 +108,7 @@ class EpigraphLP:
             lp.add_rows(
                 np.hstack([sign * J[new % j0.size], -np.ones((new.size, 1))]),
                 -signed[new],
-                keys=[("jerk", int(k)) for k in new],
+                keys=new.tolist(),  # a jerk row's key: its signed sample index
             )
             return np.union1d(in_lp, new).astype(int)
 
@@ -107,7 +118,7 @@ class EpigraphLP:
             lp.add_rows(
                 np.hstack([sign * G[new % v.size], -np.ones((new.size, 1))]),
                 -across[new],
-                keys=None if across_rows is None else [across_keys[k] for k in new],
+                keys=None if across_rows is None else across_keys[new].tolist(),
             )
             return np.union1d(in_across, new).astype(int)
 
@@ -119,16 +130,15 @@ class EpigraphLP:
         if carried:
             # The rows that bound the last LP, where this model has them: the start's
             # active set (WarmLP.start_from) needs its rows present.
-            bound = self._basis[1]
-            rows = np.union1d(rows, [k for kind, k in filter(_is_jerk, bound)]).astype(int)
+            bound = [k for k in self._basis[1] if isinstance(k, int)]
+            rows = np.union1d(rows, [k for k in bound if k < _ACROSS]).astype(int)
         in_lp = add(rows)
         if across.size:
             level = (1 - settings.active_fraction) * np.max(signed)
             first = worst(across, level, settings.rows_per_round)
             if carried and across_rows is not None:
-                first = np.union1d(
-                    first, [k for k, key in enumerate(across_keys) if key in bound]
-                ).astype(int)
+                kept = np.flatnonzero(np.isin(across_keys, [k for k in bound if k >= _ACROSS]))
+                first = np.union1d(first, kept).astype(int)
             in_across = add_across(first)
         if carried:
             lp.start_from(self._basis)
