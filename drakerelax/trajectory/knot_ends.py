@@ -42,6 +42,13 @@ def knot_times(motion_law, x):
     return times
 
 
+def piece_jerk(c3, c2, c1, h, sd, sd3, sdd, sddd):
+    """q⃛ on a re-spline piece of coefficients c₃, c₂, c₁ at offset h from its knot,
+    under the law's ṡ, ṡ³, s̈, s⃛ there: 6 c₃ ṡ³ + 3 Q̃″ ṡ s̈ + Q̃′ s⃛ (broadcast)."""
+    q1, q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
+    return 6 * c3 * sd3 + 3 * q2 * sd * sdd + q1 * sddd
+
+
 def knot_end_jerk(trajectory):
     """The jerk at every knot's time on the piece before it and the piece after it,
     (2, m, nq): [0] the left piece's (NaN at the first knot), [1] the right's (NaN at
@@ -56,10 +63,8 @@ def knot_end_jerk(trajectory):
     out = np.full((2, m, nq), np.nan)
     for side, knots, offset in ((0, slice(1, m), x[:-1, None]), (1, slice(0, m - 1), x[:-1, None])):
         h = sigma[knots] - offset
-        q1, q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
-        out[side, knots] = (
-            6 * c3 * sd[knots] ** 3 + 3 * q2 * sd[knots] * sdd[knots] + q1 * sddd[knots]
-        )
+        law = sd[knots], sd[knots] ** 3, sdd[knots], sddd[knots]
+        out[side, knots] = piece_jerk(c3, c2, c1, h, *law)
     return out
 
 
@@ -106,8 +111,7 @@ def knot_rows(linear, level, keep=None):
     rows, values = [], []
     for shift, knots in ((-1, slice(1, m)), (0, slice(0, m - 1))):
         h = sigma[knots] - linear.x[:-1, None]  # piece a: knot a + 1 (left), a (right)
-        q1, q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
-        jerk = 6 * c3 * sd3[knots] + 3 * q2 * sd[knots] * sdd[knots] + q1 * sddd[knots]
+        jerk = piece_jerk(c3, c2, c1, h, sd[knots], sd3[knots], sdd[knots], sddd[knots])
         selected = np.abs(jerk) >= level
         if keep is not None and len(keep):
             ks, kj, kshift = np.asarray(keep, np.int64).T
@@ -144,8 +148,7 @@ def break_rows(linear, level, keep=None, reach=2):
         p = np.clip(p, 0, linear.x.size - 2)
         h = sigma - linear.x[p][:, None]
         c3, c2, c1 = linear.c[0][p], linear.c[1][p], linear.c[2][p]
-        q1, q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
-        jerk = 6 * c3 * sd3 + 3 * q2 * sd * sdd + q1 * sddd
+        jerk = piece_jerk(c3, c2, c1, h, sd, sd3, sdd, sddd)
         selected = (np.abs(jerk) >= level) & ok[:, None]
         if keep is not None and len(keep):
             mine = kept & (kshift == shift)
