@@ -65,6 +65,19 @@ def _gap(c, k, i, j):
     return math.sqrt(ax * ax + ay * ay + az * az)
 
 
+#: The columns of ``interval_bounds``' ``active`` record: the term's kind (0 against an
+#: obstacle, 1 the robot against itself), its points (0 spheres, 1 clusters' bounding
+#: spheres), the point, the obstacle or the partner point, and the end of the interval
+#: (0 its start, 1 its end) where the distance is the smaller.
+ACTIVE_FIELDS = ("kind", "points", "point", "partner", "end")
+
+
+@njit(cache=True)
+def _note(active, k, kind, points, point, partner, at_end):
+    active[k, 0], active[k, 1], active[k, 2] = kind, points, point
+    active[k, 3], active[k, 4] = partner, 1 if at_end else 0
+
+
 @njit(cache=True)
 def place(R, p, body, local):
     """World positions (N, M, 3) of points ``local`` (M, 3) fixed on bodies ``body`` (M,),
@@ -87,12 +100,16 @@ def place(R, p, body, local):
 @njit(cache=True)
 def interval_bounds(sc, radii, cc, cradii, members, member_start, kinds, Rs, ts, sizes,
                     sphere_checked, cluster_checked, cpairs, pair_start, spairs, margin,
-                    self_margin, threshold):  # fmt: skip
+                    self_margin, threshold, active):  # fmt: skip
     """The bound of ``SphereModel.interval_bounds`` (same arguments, as arrays): sphere
     centres sc (N, S, 3), cluster centres cc (N, C, 3), cluster members as
     members[member_start[c]:member_start[c + 1]], obstacles (kinds 0 sphere, 1 box,
-    2 cylinder), self pairs per cluster pair as spairs[pair_start[p]:pair_start[p + 1]]."""
+    2 cylinder), self pairs per cluster pair as spairs[pair_start[p]:pair_start[p + 1]].
+
+    ``active`` (N − 1, 5), or (0, 5) not to record: filled with each interval's minimising
+    term (:data:`ACTIVE_FIELDS`), for its derivative (check/clearance_tangents.py)."""
     n = sc.shape[0]
+    record = active.shape[0] > 0
     bound = np.full(n - 1, np.inf)
     s_bend, c_bend = _bend(sc), _bend(cc)
     # Each centre's slack per interval, once: |Δc| / 2 + δ.
@@ -122,7 +139,10 @@ def interval_bounds(sc, radii, cc, cradii, members, member_start, kinds, Rs, ts,
                     continue
                 low = min(cd[k, c, o], cd[k + 1, c, o]) - cradii[c] - c_slack[k, c] - margin
                 if low >= threshold:
-                    best = min(best, low)
+                    if low < best:
+                        best = low
+                        if record:
+                            _note(active, k, 0, 1, c, o, cd[k + 1, c, o] < cd[k, c, o])
                     continue
                 for m in range(member_start[c], member_start[c + 1]):
                     s = members[m]
@@ -140,19 +160,29 @@ def interval_bounds(sc, radii, cc, cradii, members, member_start, kinds, Rs, ts,
                                 sc[kk, s, 2],
                             )
                     low = min(sd[k, s, o], sd[k + 1, s, o]) - radii[s] - s_slack[k, s] - margin
-                    best = min(best, low)
+                    if low < best:
+                        best = low
+                        if record:
+                            _note(active, k, 0, 0, s, o, sd[k + 1, s, o] < sd[k, s, o])
         for p in range(cpairs.shape[0]):
             a, b = cpairs[p, 0], cpairs[p, 1]
-            gap = min(_gap(cc, k, a, b), _gap(cc, k + 1, a, b))
+            g0, g1 = _gap(cc, k, a, b), _gap(cc, k + 1, a, b)
             slack = c_slack[k, a] + c_slack[k, b]
-            low = gap - cradii[a] - cradii[b] - slack - self_margin
+            low = min(g0, g1) - cradii[a] - cradii[b] - slack - self_margin
             if low >= threshold:
-                best = min(best, low)
+                if low < best:
+                    best = low
+                    if record:
+                        _note(active, k, 1, 1, a, b, g1 < g0)
                 continue
             for q in range(pair_start[p], pair_start[p + 1]):
                 i, j = spairs[q, 0], spairs[q, 1]
-                gap = min(_gap(sc, k, i, j), _gap(sc, k + 1, i, j))
+                g0, g1 = _gap(sc, k, i, j), _gap(sc, k + 1, i, j)
                 slack = s_slack[k, i] + s_slack[k, j]
-                best = min(best, gap - radii[i] - radii[j] - slack - self_margin)
+                low = min(g0, g1) - radii[i] - radii[j] - slack - self_margin
+                if low < best:
+                    best = low
+                    if record:
+                        _note(active, k, 1, 0, i, j, g1 < g0)
         bound[k] = best
     return bound

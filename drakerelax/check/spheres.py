@@ -294,13 +294,17 @@ class SphereModel:
             ).astype(np.int64),
         )
 
-    def interval_bounds_compiled(self, Q, threshold=0.01):
-        """:meth:`interval_bounds` by the compiled loop of :mod:`clearance_kernel`."""
+    def interval_bounds_compiled(self, Q, threshold=0.01, active=None):
+        """:meth:`interval_bounds` by the compiled loop of :mod:`clearance_kernel`;
+        ``active`` (N − 1, 5) int64, when given, is filled with each interval's minimising
+        term (``clearance_kernel.ACTIVE_FIELDS``)."""
         from drakerelax.check import clearance_kernel
 
         R, p = self._body_poses(Q)
         if R.shape[1] < 2:
             return np.full(0, np.inf)
+        if active is None:
+            active = np.zeros((0, 5), np.int64)
         R, p = np.ascontiguousarray(R), np.ascontiguousarray(p)
         sc = clearance_kernel.place(R, p, self._body_of, self._centre_B)
         cc = clearance_kernel.place(R, p, self._cluster_body, self._cluster_centre)
@@ -324,6 +328,7 @@ class SphereModel:
             self.min_distance,
             self.self_margin,
             threshold,
+            active,
         )
 
     def sample_distances(self, Q):

@@ -8,7 +8,9 @@ Two Jacobians (``optimizer.minimax.jacobian``):
 - ``analytic`` (the default), exact derivatives in forward mode: dq/du at each via-point
   by the implicit function theorem (:mod:`drakerelax.robot.ik_tangents`), pushed through
   the trajectory builder (:mod:`drakerelax.trajectory.tangents`); the law's node columns
-  by the chain rule. No evaluation is spent; :data:`JACOBIAN_EVALUATIONS` says what one
+  by the chain rule; the clearance rows from the covering spheres' centre Jacobians
+  (:mod:`drakerelax.check.clearance_tangents`, asked for :data:`CLEARANCE_BACKOFF`
+  beyond the margin). No evaluation is spent; :data:`JACOBIAN_EVALUATIONS` says what one
   counts against ``max_evaluations``. A via-point whose tool Jacobian is singular has
   its coordinates frozen for the step (they replace the branch-jump test).
 - ``finite_difference``, the reference: one forward difference per variable, one IK
@@ -17,6 +19,7 @@ Two Jacobians (``optimizer.minimax.jacobian``):
 
 import numpy as np
 
+from drakerelax.check.clearance_tangents import ClearanceTangents
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.robot.ik_tangents import ik_tangents_many
 from drakerelax.search.core import Stop
@@ -24,6 +27,9 @@ from drakerelax.trajectory.tangents import PathLinearisation, node_law_tangents
 
 #: Clearance intervals whose excess over the margin is below this (m) get LP rows.
 CLEARANCE_BAND = 0.05
+#: What the LP asks of the exact clearance rows beyond the margin (m): see
+#: :mod:`drakerelax.check.clearance_tangents` ("In the LP").
+CLEARANCE_BACKOFF = 2e-4
 #: What one analytic Jacobian counts against ``max_evaluations``: a fixed number, so the
 #: budget is predictable; about its cost in evaluations' time on case A
 #: (benchmarks/bench_jacobian.py).
@@ -31,8 +37,9 @@ JACOBIAN_EVALUATIONS = 8
 _ORDER = {"q": 0, "qd": 1, "qdd": 2}
 
 
-def limit_rows(evaluation, robot, fraction):
-    """(kind, flat index, lower, upper) of the limit samples near their bounds."""
+def limit_rows(evaluation, robot, fraction, clearance_floor=0.0):
+    """(kind, flat index, lower, upper) of the limit samples near their bounds; the
+    clearance rows' lower bound is ``clearance_floor`` (m over the margin)."""
     s = evaluation.samples
     span = robot.position_upper - robot.position_lower
     lower, upper = robot.position_lower, robot.position_upper
@@ -59,7 +66,8 @@ def limit_rows(evaluation, robot, fraction):
     if evaluation.clearance is not None:
         # Clearance intervals within CLEARANCE_BAND of their margin: excess + J d ≥ 0.
         flat = np.flatnonzero(evaluation.clearance < CLEARANCE_BAND)
-        rows.append(("clearance", flat, np.zeros(flat.size), np.full(flat.size, np.inf)))
+        low = np.full(flat.size, float(clearance_floor))
+        rows.append(("clearance", flat, low, np.full(flat.size, np.inf)))
     return rows
 
 
@@ -97,6 +105,15 @@ class Model:
         self.across = None
 
 
+def _clearance_tangents(evaluator, base, limits):
+    """The clearance rows' linearisation (check/clearance_tangents.py), or None when
+    there are none."""
+    flat = next((flat for kind, flat, _, _ in limits if kind == "clearance"), None)
+    if flat is None or not flat.size:
+        return None
+    return ClearanceTangents(evaluator.clearance, base.samples.q, flat)
+
+
 def analytic_model(evaluator, space, law, base, limit_fraction, across_fraction=0.4):
     """The exact linearisation at ``base`` (see the module docstring).
 
@@ -105,7 +122,7 @@ def analytic_model(evaluator, space, law, base, limit_fraction, across_fraction=
     DrakeRelaxError
         When the path cannot be linearised (a standing tool point, a singular system).
     """
-    limits = limit_rows(base, evaluator.robot, limit_fraction)
+    limits = limit_rows(base, evaluator.robot, limit_fraction, CLEARANCE_BACKOFF)
     j0, l0 = sample_values(base, limits)
     nq = base.samples.q.shape[1]
     rows = [
@@ -114,6 +131,9 @@ def analytic_model(evaluator, space, law, base, limit_fraction, across_fraction=
         if kind != "clearance"
     ]
     rows = np.vstack(rows) if rows else np.zeros((0, 3), int)
+    clearance = _clearance_tangents(evaluator, base, limits)
+    if clearance is not None:
+        rows = np.vstack([rows, clearance.rows])  # the q tangents its rows are made of
     linear = PathLinearisation(
         evaluator.robot,
         base.q,
@@ -173,7 +193,14 @@ def analytic_model(evaluator, space, law, base, limit_fraction, across_fraction=
     L, first = [], 0
     for kind, flat, _, _ in limits:
         if kind == "clearance":
-            raise DrakeRelaxError("clearance rows have no analytic Jacobian here")
+            count = 0 if clearance is None else clearance.rows.shape[0]
+            L.append(
+                np.zeros((0, space.n))
+                if clearance is None
+                else clearance.compose(R[:, first : first + count])
+            )
+            first += count
+            continue
         L.append(R[:, first : first + flat.size].T.copy())
         first += flat.size
     evaluator.jacobians += 1

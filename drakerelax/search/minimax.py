@@ -90,8 +90,6 @@ class _Minimax:
         why = ""
         if self.evaluator.cost not in (max_joint_jerk, rms_joint_jerk):
             why = "the cost is no function of the jerk samples alone"
-        elif self.evaluator.clearance is not None:
-            why = "clearance rows have no exact Jacobian yet"
         elif self.evaluator.robot.num_positions != 6:
             why = "the arm is not six-jointed (its IK is no function of the pose alone)"
         elif getattr(self.evaluator.motion_law, "needs_path_length", False):
