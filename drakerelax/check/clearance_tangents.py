@@ -18,9 +18,10 @@ differentiated:
 centre-to-centre vector for a pair, with the partner's terms negated), ŵ the unit
 step of the centre, and the last term the derivative of δ = 2 · max_m |Δ²c_m| / 8, the
 chord deviation taken from the largest second difference m of that centre over the whole
-subsample. δ is 1 mm or less, but its derivative is of the same order as the half step's
-and costs three samples' Jacobians, so it is kept: without it the rows differ from
-differences of the evaluated bound by up to ~10 % where the centre moves fast. Each dc is
+subsample. δ is 1 mm or less, but its derivative is not small (a second difference
+moves with the path's curvature there) and costs three samples' Jacobians, so it is
+kept: on the patient case it is 4 %, 11 % and 90 % of a row's largest entry (the
+median over the rows, at the start and at two random interior points). Each dc is
 the centre's positional Jacobian (the robot's serial chain from the world to the
 sphere's body, :func:`drakerelax.robot.chain_kernel.position_jacobians`) times the
 configuration's tangent at that sample, which the caller takes from the trajectory's
@@ -123,6 +124,8 @@ class ClearanceTangents:
         each sample some active term depends on.
     excess : ndarray, shape (R,)
         The bound less its margin on the intervals, as the search evaluates it.
+    terms : ndarray of int, shape (R, 5)
+        The term that attains it (``clearance_kernel.ACTIVE_FIELDS``).
     """
 
     def __init__(self, check, q, intervals):
@@ -132,6 +135,7 @@ class ClearanceTangents:
         active = np.zeros((len(index) - 1, 5), np.int64)
         self.excess = model.interval_bounds_compiled(Q, active=active)[intervals]
         term = active[intervals]
+        self.terms = term  #: each interval's active term (clearance_kernel.ACTIVE_FIELDS)
         # Every point of the model: the spheres, then the clusters' bounding spheres.
         R, p = (np.ascontiguousarray(a) for a in model._body_poses(Q))
         S = len(model.radii)
