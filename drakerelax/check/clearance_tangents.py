@@ -50,8 +50,8 @@ shapes the steps.
 
 import numpy as np
 from pydrake.multibody.tree import BodyIndex
+from scipy.sparse import csr_matrix
 
-from drakerelax.check import clearance_kernel
 from drakerelax.robot import chain_kernel
 from drakerelax.robot.chain import position_steps, serial_chain
 
@@ -96,14 +96,17 @@ def _unit(v):
 
 def point_steps(model, body, local):
     """The chain from the world to a point ``local`` (3,) fixed on ``model.bodies[body]``,
-    encoded for :func:`chain_kernel.position_jacobians` (cached on the model by body)."""
-    chains = model.__dict__.setdefault("_world_chains", {})
-    if body not in chains:
+    encoded for :func:`chain_kernel.position_jacobians` (cached on the model)."""
+    local = np.asarray(local, float)
+    cache = model.__dict__.setdefault("_point_steps", {})
+    key = (int(body), local.tobytes())
+    if key not in cache:
         plant = model.robot.plant
-        chains[body] = serial_chain(
-            plant, plant.get_body(BodyIndex(model.bodies[body])).body_frame()
+        frame = plant.get_body(BodyIndex(model.bodies[body])).body_frame()
+        cache[key] = position_steps(
+            serial_chain(plant, frame) + [("F", np.eye(3), local, None, -1)]
         )
-    return position_steps(chains[body] + [("F", np.eye(3), np.asarray(local, float), None, -1)])
+    return cache[key]
 
 
 class ClearanceTangents:
@@ -131,21 +134,14 @@ class ClearanceTangents:
     def __init__(self, check, q, intervals):
         model, intervals = check.model, np.asarray(intervals, np.int64)
         index = check.subsample(len(q))
-        Q = np.ascontiguousarray(q[index])
+        sc, cc = model.placed_centres(q[index])
         active = np.zeros((len(index) - 1, 5), np.int64)
-        self.excess = model.interval_bounds_compiled(Q, active=active)[intervals]
+        self.excess = model.bounds_of_centres(sc, cc, active=active)[intervals]
         term = active[intervals]
         self.terms = term  #: each interval's active term (clearance_kernel.ACTIVE_FIELDS)
         # Every point of the model: the spheres, then the clusters' bounding spheres.
-        R, p = (np.ascontiguousarray(a) for a in model._body_poses(Q))
         S = len(model.radii)
-        centres = np.concatenate(
-            [
-                clearance_kernel.place(R, p, model._body_of, model._centre_B),
-                clearance_kernel.place(R, p, model._cluster_body, model._cluster_centre),
-            ],
-            axis=1,
-        )
+        centres = np.concatenate([sc, cc], axis=1)
         body = np.concatenate([model._body_of, model._cluster_body])
         local = np.concatenate([model._centre_B, model._cluster_centre])
         rows = np.arange(len(intervals))
@@ -183,19 +179,25 @@ class ClearanceTangents:
                 (slack_rows, slack_points, m - 1, -0.25 * bend),
             ]
         row, point, sub, g = (np.concatenate(x) for x in zip(*entries))
-        # The centres' Jacobians at the samples the entries name, point by point.
+        # The centres' Jacobians at the (point, sample) pairs the entries name, each once.
         nq = q.shape[1]
-        G = np.empty((len(row), nq))
-        for pt in np.unique(point):
-            mine = np.flatnonzero(point == pt)
-            X = np.ascontiguousarray(q[index[sub[mine]]])
-            out, jac = np.empty((len(mine), 3)), np.empty((len(mine), 3, nq))
+        pairs, pair = np.unique(point * len(index) + sub, return_inverse=True)
+        jacobians = np.empty((pairs.size, 3, nq))
+        for pt in np.unique(pairs // len(index)):
+            mine = np.flatnonzero(pairs // len(index) == pt)
+            X = np.ascontiguousarray(q[index[pairs[mine] % len(index)]])
+            out, jac = np.empty((mine.size, 3)), np.empty((mine.size, 3, nq))
             chain_kernel.position_jacobians(*point_steps(model, body[pt], local[pt]), X, out, jac)
-            G[mine] = np.einsum("mi,mij->mj", g[mine], jac)
+            jacobians[mine] = jac
+        G = np.einsum("mi,mij->mj", g, jacobians[pair])
         slots, slot = np.unique(sub, return_inverse=True)
-        self.weights = np.zeros((len(intervals), slots.size * nq))
         columns = slot[:, None] * nq + np.arange(nq)
-        np.add.at(self.weights, (np.repeat(row, nq), columns.ravel()), G.ravel())
+        #: (R, S · nq), sparse (a row holds a few samples' joints): each row's weights on
+        #: the q tangents of :attr:`rows`.
+        self.weights = csr_matrix(
+            (G.ravel(), (np.repeat(row, nq), columns.ravel())),
+            shape=(len(intervals), slots.size * nq),
+        )
         self.rows = np.column_stack(
             [
                 np.repeat(index[slots], nq),
@@ -207,4 +209,4 @@ class ClearanceTangents:
     def compose(self, tangents):
         """The rows' Jacobian (R, n) from the tangents (n, S · nq) of :attr:`rows` along
         the n step directions."""
-        return self.weights @ np.asarray(tangents).T
+        return np.asarray(self.weights @ np.asarray(tangents).T)

@@ -298,16 +298,27 @@ class SphereModel:
         """:meth:`interval_bounds` by the compiled loop of :mod:`clearance_kernel`;
         ``active`` (N − 1, 5) int64, when given, is filled with each interval's minimising
         term (``clearance_kernel.ACTIVE_FIELDS``)."""
+        if np.atleast_2d(Q).shape[0] < 2:
+            return np.full(0, np.inf)
+        return self.bounds_of_centres(*self.placed_centres(Q), threshold, active)
+
+    def placed_centres(self, Q):
+        """World centres of the spheres (N, S, 3) and of the clusters' bounding spheres
+        (N, C, 3) at the configurations Q (N, nq)."""
         from drakerelax.check import clearance_kernel
 
-        R, p = self._body_poses(Q)
-        if R.shape[1] < 2:
-            return np.full(0, np.inf)
+        R, p = (np.ascontiguousarray(a) for a in self._body_poses(Q))
+        return (
+            clearance_kernel.place(R, p, self._body_of, self._centre_B),
+            clearance_kernel.place(R, p, self._cluster_body, self._cluster_centre),
+        )
+
+    def bounds_of_centres(self, sc, cc, threshold=0.01, active=None):
+        """:meth:`interval_bounds_compiled` from :meth:`placed_centres`."""
+        from drakerelax.check import clearance_kernel
+
         if active is None:
             active = np.zeros((0, 5), np.int64)
-        R, p = np.ascontiguousarray(R), np.ascontiguousarray(p)
-        sc = clearance_kernel.place(R, p, self._body_of, self._centre_B)
-        cc = clearance_kernel.place(R, p, self._cluster_body, self._cluster_centre)
         a = self._arrays
         return clearance_kernel.interval_bounds(
             sc,
