@@ -6,12 +6,13 @@
 - A closed form: one sphere on a one-joint arm before a box's face, its interval bound
   and that bound's derivative in every sample's angle written out by hand.
 - The patient case: the rows against central differences of the evaluated excess
-  (the scenario re-evaluated at u ± h), at the start and at random interior points.
-  Rows that differ, and why they are left out: the bound is a minimum over terms
-  (spheres, the two ends of an interval, δ's largest second difference), and where
-  the term that attains it is not the same at u + h, u and u − h the difference
-  quotient straddles a kink; those rows are found from the three paths' own active
-  terms and skipped. Every other row agrees to 1e-6 of its column's largest entry.
+  (the scenario re-evaluated at u ± h), at the start, at random interior points and
+  with the law's node columns. Rows that differ, and why they are left out: the bound
+  is a minimum over terms (spheres, the two ends of an interval), and where the term
+  that attains it is not the same at u + h, u and u − h the difference quotient
+  straddles a kink; those rows are found from the three paths' own active terms and
+  skipped. At h = 1e-5 there were none (measured); every row agrees to 1e-6 of its
+  column's largest entry. At h = 1e-3 a few switch, and they are the ones that differ.
 - minimax on the patient case takes the exact path and its result keeps the clearance,
   by Drake's scene-graph distances on every sample of the saved trajectory.
 """
@@ -30,6 +31,7 @@ from drakerelax.check.clearance_tangents import (
     obstacle_gradients,
     point_steps,
 )
+from drakerelax.motion import nodes_from
 from drakerelax.robot import chain_kernel
 from drakerelax.robot.obstacles import BoxSpec, obstacle
 from drakerelax.scenario import MinimaxSettings
@@ -188,39 +190,80 @@ def _terms(evaluator, evaluation, flat):
     return ClearanceTangents(evaluator.clearance, evaluation.samples.q, flat).terms
 
 
-@pytest.mark.parametrize("point", ["start", "interior 1", "interior 2"])
+@pytest.mark.parametrize("point", ["start", "interior 1", "interior 2", "law jointly"])
 def test_patient_rows_match_central_differences(patient, point):
     _, evaluator = patient
-    space = StepSpace(evaluator.volumes, 0)
+    kept_law, law = evaluator.motion_law, None
     base = evaluator.initial()
-    if point != "start":
+    if point == "law jointly":  # the law's node columns too (minimax's law_nodes)
+        law = nodes_from(kept_law, 11)
+        evaluator.motion_law = law
+        base = evaluator.evaluate_motion_law(law, base)
+    space = StepSpace(evaluator.volumes, 11 if law is not None else 0)
+    if point.startswith("interior"):
         rng = np.random.default_rng(int(point[-1]))
         u, _ = space.apply(base.u, None, rng.uniform(-0.3, 0.3, space.n))
         base = evaluator.evaluate(u, base)
+    try:
+        model = analytic_model(evaluator, space, law, base, 0.05)
+        m = [kind for kind, *_ in model.limits].index("clearance")
+        flat, C = model.limits[m][1], model.L[m]
+        assert flat.size > 20  # rows to compare
+        np.testing.assert_array_equal(model.l0[m], base.clearance[flat])
+        terms = _terms(evaluator, base, flat)
+        compared, skipped = 0, 0
+        for k in range(space.n):
+            trials = []
+            for sign in (1, -1):
+                d = np.zeros(space.n)
+                d[k] = sign * STEP
+                u, law_k = space.apply(base.u, law, d)
+                if k >= space.n_path:  # a law node: the same path under another law
+                    trials.append(evaluator.evaluate_motion_law(law_k, base))
+                else:
+                    trials.append(evaluator.evaluate(u, base))
+            plus, minus = trials
+            cd = (plus.clearance[flat] - minus.clearance[flat]) / (2 * STEP)
+            same = np.all(_terms(evaluator, plus, flat) == terms, axis=1) & np.all(
+                _terms(evaluator, minus, flat) == terms, axis=1
+            )
+            scale = max(np.max(np.abs(cd)), 1e-12)
+            np.testing.assert_allclose(C[same, k], cd[same], atol=1e-6 * scale, rtol=0)
+            compared += same.sum()
+            skipped += (~same).sum()
+        assert compared > 0.9 * (compared + skipped)
+    finally:
+        evaluator.motion_law = kept_law
+
+
+def test_rows_that_differ_are_switches_of_the_active_term(patient):
+    """With a step of 1e-3 some intervals change their active term between u - h and
+    u + h (36 of 8,946 entries at the start, measured): there the quotient is off by
+    about a fifth of its column; every other entry agrees to the quotient's O(h²)."""
+    _, evaluator = patient
+    space = StepSpace(evaluator.volumes, 0)
+    base = evaluator.initial()
     model = analytic_model(evaluator, space, None, base, 0.05)
     m = [kind for kind, *_ in model.limits].index("clearance")
     flat, C = model.limits[m][1], model.L[m]
-    assert flat.size > 20  # rows to compare
-    np.testing.assert_array_equal(model.l0[m], base.clearance[flat])
     terms = _terms(evaluator, base, flat)
-    compared, skipped = 0, 0
+    kept, switched = [], []
     for k in range(space.n):
         trials = []
         for sign in (1, -1):
             d = np.zeros(space.n)
-            d[k] = sign * STEP
-            u, _ = space.apply(base.u, None, d)
-            trials.append(evaluator.evaluate(u, base))
+            d[k] = sign * 1e-3
+            trials.append(evaluator.evaluate(space.apply(base.u, None, d)[0], base))
         plus, minus = trials
-        cd = (plus.clearance[flat] - minus.clearance[flat]) / (2 * STEP)
+        cd = (plus.clearance[flat] - minus.clearance[flat]) / 2e-3
         same = np.all(_terms(evaluator, plus, flat) == terms, axis=1) & np.all(
             _terms(evaluator, minus, flat) == terms, axis=1
         )
-        scale = max(np.max(np.abs(cd)), 1e-12)
-        np.testing.assert_allclose(C[same, k], cd[same], atol=1e-6 * scale, rtol=0)
-        compared += same.sum()
-        skipped += (~same).sum()
-    assert compared > 0.9 * (compared + skipped)
+        error = np.abs(C[:, k] - cd) / max(np.max(np.abs(cd)), 1e-12)
+        kept += list(error[same])
+        switched += list(error[~same])
+    assert switched and max(switched) > 0.05  # the kinks are real, and found
+    assert max(kept) < 1e-2 and np.median(kept) < 1e-6
 
 
 def test_minimax_on_the_patient_case_takes_the_exact_path(tmp_path):
