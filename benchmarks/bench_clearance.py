@@ -105,12 +105,12 @@ def search_figures():
         (wall, cpu, work, s_wall, s_cpu) = runs[jacobian, True]
         (wall0, cpu0, work0, s_wall0, s_cpu0) = runs[jacobian, False]
         print(
-            f"clearance overhead [{jacobian}]: optimize() +{100 * (wall / wall0 - 1):.0f} % "
-            f"wall, +{100 * (cpu / cpu0 - 1):.0f} % CPU; the search without the final "
-            f"checks +{100 * (s_wall / s_wall0 - 1):.0f} % wall, "
-            f"+{100 * (s_cpu / s_cpu0 - 1):.0f} % CPU (target <= 50 %); per unit of work "
+            f"clearance overhead [{jacobian}]: optimize() {100 * (wall / wall0 - 1):+.0f} % "
+            f"wall, {100 * (cpu / cpu0 - 1):+.0f} % CPU; the search without the final "
+            f"checks {100 * (s_wall / s_wall0 - 1):+.0f} % wall, "
+            f"{100 * (s_cpu / s_cpu0 - 1):+.0f} % CPU (target <= 50 %); per unit of work "
             f"(an evaluation, a Jacobian as {JACOBIAN_EVALUATIONS}) "
-            f"+{100 * (s_cpu / work / (s_cpu0 / work0) - 1):.0f} % CPU"
+            f"{100 * (s_cpu / work / (s_cpu0 / work0) - 1):+.0f} % CPU"
         )
     a, f = runs["analytic", True], runs["finite_difference", True]
     print(f"P with clearance, exact / differenced: wall {a[0] / f[0]:.2f}, CPU {a[1] / f[1]:.2f}")
