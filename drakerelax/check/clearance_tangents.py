@@ -12,7 +12,7 @@ centre; then each centre's slack is subtracted). The compiled bound records whic
 attains it and at which end (``clearance_kernel.ACTIVE_FIELDS``), and that term is
 differentiated:
 
-    db = ∇d · dc_e − ½ ŵ · (dc_{k+1} − dc_k) − ¼ â · (dc_{m+1} − 2 dc_m + dc_{m−1}),
+    db = ∇d · dc_e − ½ ŵ · (dc_{k+1} − dc_k) − ¼ â · (dc_{m+1} − 2 dc_m + dc_{m−1})
 
 ∇d the distance's gradient at the nearer end e (sphere, box, cylinder; the unit
 centre-to-centre vector for a pair, with the partner's terms negated), ŵ the unit
