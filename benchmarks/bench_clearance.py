@@ -29,6 +29,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 import drakerelax as dr
 
 
@@ -149,6 +151,11 @@ def main():
     Q = samples.q[check.subsample(len(samples.t))]
     compiled = median_ms(lambda: check.model.interval_bounds_compiled(Q), args.repeats)
     numpy_ms = median_ms(lambda: check.model.interval_bounds(Q), max(5, args.repeats // 6))
+    from drakerelax.check.clearance_tangents import ClearanceTangents
+    from drakerelax.search.linear_model import CLEARANCE_BAND
+
+    near = np.flatnonzero(base.clearance < CLEARANCE_BAND)
+    tangents_ms = median_ms(lambda: ClearanceTangents(check, samples.q, near), args.repeats)
     started = time.perf_counter()
     check.final_check(base.trajectory, scenario.sample_rate_hz, base.trajectory.via_times)
     final_s = time.perf_counter() - started
@@ -167,6 +174,11 @@ def main():
     print(
         f"interval bound: compiled {compiled:.2f} ms, numpy reference {numpy_ms:.2f} ms "
         f"({numpy_ms / compiled:.1f}×)"
+    )
+    print(
+        f"exact clearance rows of minimax (issue 22), {near.size} intervals: "
+        f"{tangents_ms:.2f} ms per linearisation (the bound with its active terms, the "
+        f"centre Jacobians), besides the trajectory's tangents"
     )
     print(f"final check (Drake, every sample + via-points): {final_s:.2f} s")
 

@@ -48,7 +48,7 @@ def seam(count=8):
 
 def scenario_evaluator(name):
     evaluator = dr.Evaluator.of(dr.load_scenario(dr.bundled_scenario(name)))
-    evaluator.clearance = None  # jerk and limit rows here; clearance has no exact rows yet
+    evaluator.clearance = None  # jerk and limit rows here; clearance: test_clearance_jacobian.py
     return evaluator
 
 

@@ -25,7 +25,13 @@ median over the rows, at the start and at two random interior points). Each dc i
 the centre's positional Jacobian (the robot's serial chain from the world to the
 sphere's body, :func:`drakerelax.robot.chain_kernel.position_jacobians`) times the
 configuration's tangent at that sample, which the caller takes from the trajectory's
-linearisation (:meth:`rows`, :meth:`compose`).
+linearisation (:attr:`ClearanceTangents.rows`, :meth:`ClearanceTangents.compose`).
+
+What is compiled: the bound with its active terms (:mod:`clearance_kernel`) and the
+centre Jacobians (:mod:`drakerelax.robot.chain_kernel`), each centre once per sample;
+the rest is a few numpy operations over all rows at once, and the rows' weights are a
+sparse matrix (a row touches a few samples). On the patient case that is ≈ 6 ms per
+linearisation, half of it the bound itself (measured, benchmarks/bench_clearance.py).
 
 Where it differs from a difference quotient, and why: the bound is a minimum (over terms,
 over the two ends, and δ a maximum over the subsample), a piecewise smooth function.
