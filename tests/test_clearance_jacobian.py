@@ -210,7 +210,10 @@ def test_patient_rows_match_central_differences(patient, point):
         flat, C = model.limits[m][1], model.L[m]
         assert flat.size > 20  # rows to compare
         np.testing.assert_array_equal(model.l0[m], base.clearance[flat])
-        terms = _terms(evaluator, base, flat)
+        # The bound linearised is the one the search evaluates (its active terms' values).
+        at_base = ClearanceTangents(evaluator.clearance, base.samples.q, flat)
+        np.testing.assert_array_equal(at_base.excess, base.clearance[flat])
+        terms = at_base.terms
         compared, skipped = 0, 0
         for k in range(space.n):
             trials = []
