@@ -46,10 +46,11 @@ boundary of the rows' linear model, and the bound bends away from its tangent th
 minimum over the spheres and the two ends, the distance to a box's edge, the step's
 norm): the true excess of the step is then a little negative and it is rejected, again
 and again while the trust region collapses onto the margin. On the patient case the
-search stalled so at 7.79 rad/s³ (7.76 with a 0.03 mm back-off): of 12 rejected steps,
-9 kept the worst interval's active term (the same sphere against the table), short by
-1e-8 to 2e-4 m where the model said 0, so it is the bend, not a switch of terms, and
-rows for more terms per interval would not help. A forward difference does not stall
+search stalled so at 7.79 rad/s³ (7.76 with a 0.03 mm back-off). Of 12 rejected steps
+there (measured), 8 kept the worst interval's active term, one sphere against the
+table, short by 1e-8 to 8e-5 m where the model said 0: the bend; the other 4, the
+larger steps, passed it to the next sphere (short by up to 2.3e-4 m): rows for more
+terms per interval would take those, not the bend. A forward difference does not stall
 there: its secant over the step sees the bend. So the LP asks the exact rows for
 0.2 mm beyond the margin (0.233 rad/s³ with 0.1 or 0.2 mm, 0.297 with 0.5 mm; measured
 2026-12-17). A row already within it only asks not to get worse, and a step is still
