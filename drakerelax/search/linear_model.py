@@ -8,7 +8,9 @@ Two Jacobians (``optimizer.minimax.jacobian``):
 - ``analytic`` (the default), exact derivatives in forward mode: dq/du at each via-point
   by the implicit function theorem (:mod:`drakerelax.robot.ik_tangents`), pushed through
   the trajectory builder (:mod:`drakerelax.trajectory.tangents`); the law's node columns
-  by the chain rule. No evaluation is spent; :data:`JACOBIAN_EVALUATIONS` says what one
+  by the chain rule; the clearance rows from the covering spheres' centre Jacobians
+  (:mod:`drakerelax.check.clearance_tangents`, asked for :data:`CLEARANCE_BACKOFF`
+  beyond the margin). No evaluation is spent; :data:`JACOBIAN_EVALUATIONS` says what one
   counts against ``max_evaluations``. A via-point whose tool Jacobian is singular has
   its coordinates frozen for the step (they replace the branch-jump test).
 - ``finite_difference``, the reference: one forward difference per variable, one IK
@@ -17,6 +19,7 @@ Two Jacobians (``optimizer.minimax.jacobian``):
 
 import numpy as np
 
+from drakerelax.check.clearance_tangents import ClearanceTangents
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.robot.ik_tangents import ik_tangents_many
 from drakerelax.search.core import Stop
@@ -28,6 +31,9 @@ CLEARANCE_BAND = 0.05
 #: Jerk values off the sample grid (neighbouring pieces, knots, law breaks) within this
 #: fraction of the max get LP rows.
 ACROSS_FRACTION = 0.4
+#: What the LP asks of the exact clearance rows beyond the margin (m): see
+#: :mod:`drakerelax.check.clearance_tangents` ("In the LP").
+CLEARANCE_BACKOFF = 2e-4
 #: What one analytic Jacobian counts against ``max_evaluations``: a fixed number, so the
 #: budget is predictable; about its cost in evaluations' time on case A
 #: (benchmarks/bench_jacobian.py).
@@ -35,8 +41,9 @@ JACOBIAN_EVALUATIONS = 8
 _ORDER = {"q": 0, "qd": 1, "qdd": 2}
 
 
-def limit_rows(evaluation, robot, fraction):
-    """(kind, flat index, lower, upper) of the limit samples near their bounds."""
+def limit_rows(evaluation, robot, fraction, clearance_floor=0.0):
+    """(kind, flat index, lower, upper) of the limit samples near their bounds; the
+    clearance rows' lower bound is ``clearance_floor`` (m over the margin)."""
     s = evaluation.samples
     span = robot.position_upper - robot.position_lower
     lower, upper = robot.position_lower, robot.position_upper
@@ -63,7 +70,8 @@ def limit_rows(evaluation, robot, fraction):
     if evaluation.clearance is not None:
         # Clearance intervals within CLEARANCE_BAND of their margin: excess + J d ≥ 0.
         flat = np.flatnonzero(evaluation.clearance < CLEARANCE_BAND)
-        rows.append(("clearance", flat, np.zeros(flat.size), np.full(flat.size, np.inf)))
+        low = np.full(flat.size, float(clearance_floor))
+        rows.append(("clearance", flat, low, np.full(flat.size, np.inf)))
     return rows
 
 
@@ -103,6 +111,15 @@ class Model:
         self.across_rows = None
 
 
+def _clearance_tangents(evaluator, base, limits):
+    """The clearance rows' linearisation (check/clearance_tangents.py), or None when
+    there are none."""
+    flat = next((flat for kind, flat, _, _ in limits if kind == "clearance"), None)
+    if flat is None or not flat.size:
+        return None
+    return ClearanceTangents(evaluator.clearance, base.samples.q, flat)
+
+
 def analytic_model(
     evaluator, space, law, base, limit_fraction, across_fraction=None, keep_across=None
 ):
@@ -114,7 +131,7 @@ def analytic_model(
     DrakeRelaxError
         When the path cannot be linearised (a standing tool point, a singular system).
     """
-    limits = limit_rows(base, evaluator.robot, limit_fraction)
+    limits = limit_rows(base, evaluator.robot, limit_fraction, CLEARANCE_BACKOFF)
     j0, l0 = sample_values(base, limits)
     nq = base.samples.q.shape[1]
     rows = [
@@ -123,6 +140,9 @@ def analytic_model(
         if kind != "clearance"
     ]
     rows = np.vstack(rows) if rows else np.zeros((0, 3), int)
+    clearance = _clearance_tangents(evaluator, base, limits)
+    if clearance is not None:
+        rows = np.vstack([rows, clearance.rows])  # the q tangents its rows are made of
     linear = PathLinearisation(
         evaluator.robot,
         base.q,
@@ -156,9 +176,8 @@ def analytic_model(
             columns.append(k)
     level = (1 - (across_fraction or ACROSS_FRACTION)) * np.max(np.abs(j0))
     other, across = linear.across_knots(level, keep_across)
-    # And the jerk at the knots' times, which the grid does not see (trajectory/
-    # knot_ends.py): the LP bounds them with the samples' neighbours.
-    # and on both sides of the law's breaks.
+    # And the jerk at the knots' times and on both sides of the law's breaks, which the
+    # grid does not see (trajectory/knot_ends.py): bounded with the samples' neighbours.
     knot_rows_, knot_values = knot_rows(linear, level, keep_across)
     break_rows_, break_values = break_rows(linear, level, keep_across)
     other = np.vstack([other, knot_rows_, break_rows_])
@@ -189,7 +208,14 @@ def analytic_model(
     L, first = [], 0
     for kind, flat, _, _ in limits:
         if kind == "clearance":
-            raise DrakeRelaxError("clearance rows have no analytic Jacobian here")
+            count = 0 if clearance is None else clearance.rows.shape[0]
+            L.append(
+                np.zeros((0, space.n))
+                if clearance is None
+                else clearance.compose(R[:, first : first + count])
+            )
+            first += count
+            continue
         L.append(R[:, first : first + flat.size].T.copy())
         first += flat.size
     evaluator.jacobians += 1

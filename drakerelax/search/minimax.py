@@ -91,8 +91,6 @@ class _Minimax:
         why = ""
         if self.evaluator.cost not in (max_joint_jerk, rms_joint_jerk):
             why = "the cost is no function of the jerk samples alone"
-        elif self.evaluator.clearance is not None:
-            why = "clearance rows have no exact Jacobian yet"
         elif self.evaluator.robot.num_positions - self._held_joint_count() != 6:
             why = "the arm is not six-jointed (its IK is no function of the pose alone)"
             if self._held_joint_count():
