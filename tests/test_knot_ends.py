@@ -59,8 +59,9 @@ def test_knot_and_break_rows_match_central_differences():
     of real evaluations at u ± h (the same knot, side, joint). The step is 4e-3 of a
     range: the quotient's error grows as the step shrinks (on a radial column 0.24 %
     at 4e-3, 1.3 % at 1e-3, 4 % at 2.5e-4 of the largest), the round-off of a third
-    derivative over pieces 1/2,500 long, not the model's. Rows whose knot crosses a law break between u − h and u + h change
-    their s⃛ there (a jump, no derivative) and are skipped."""
+    derivative over pieces 1/2,500 long, not the model's. Rows whose knot crosses a
+    law break between u − h and u + h change their s⃛ there (a jump, no derivative)
+    and are skipped."""
     evaluator = case_a()
     space = StepSpace(evaluator.volumes)
     base = interior(evaluator, space, 3)
