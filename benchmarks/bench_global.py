@@ -32,10 +32,10 @@ SCENARIOS = {
 }
 
 
-def run(name, method):
+def run(name, method, time_budget_s=None):
     scenario = dr.load_scenario(dr.bundled_scenario(SCENARIOS[name]))
     wall, cpu = time.perf_counter(), time.process_time()
-    result = dr.optimize(scenario, method=method)
+    result = dr.optimize(scenario, method=method, time_budget_s=time_budget_s)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     rederived = third_difference_jerk(result.trajectory, 250.0)
     dense = float(abs(result.trajectory.sample(20_000.0).qddd).max())
@@ -56,10 +56,11 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="*", default=list(SCENARIOS), choices=list(SCENARIOS))
     parser.add_argument("--methods", nargs="*", default=["minimax", "global"])
+    parser.add_argument("--time-budget", type=float, default=None, help="s, per run")
     args = parser.parse_args()
     for name in args.only:
         for method in args.methods:
-            run(name, method)
+            run(name, method, args.time_budget)
 
 
 if __name__ == "__main__":
