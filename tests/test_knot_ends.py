@@ -9,7 +9,12 @@ import numpy as np
 import drakerelax as dr
 from drakerelax.search.linear_model import analytic_model
 from drakerelax.search.parameter_sets import StepSpace
-from drakerelax.trajectory.knot_ends import break_times, knot_end_jerk, max_jerk_off_grid
+from drakerelax.trajectory.knot_ends import (
+    break_times,
+    knot_end_jerk,
+    max_jerk_off_grid,
+    off_grid_values,
+)
 
 #: Dense enough that every re-spline piece of case A (≈ 3 ms) holds 60 samples.
 FINE_HZ = 20_000.0
@@ -101,3 +106,17 @@ def test_minimax_reports_the_jerk_of_its_trajectory_at_any_resolution():
     assert result.cost < 0.3 * result.initial_cost
     dense = np.abs(result.trajectory.sample(FINE_HZ).qddd).max()
     assert dense <= 1.01 * result.cost, (dense, result.cost)
+
+
+def test_off_grid_values_at_an_index_are_those_of_the_whole_set():
+    """What a finite-difference column computes (the values near the max only) against
+    the whole set, the path's end knots and a break's sides included."""
+    evaluator = case_a()
+    trajectory = interior(evaluator, StepSpace(evaluator.volumes), 5).trajectory
+    every = off_grid_values(trajectory)
+    m, nq = trajectory._path.x.size, trajectory._path.c.shape[2]
+    index = np.random.default_rng(6).choice(every.size, 400, replace=False)
+    ends = [0, nq - 1, m * nq - 1, m * nq, 2 * m * nq - 1, 2 * m * nq, every.size - 1]
+    index = np.concatenate([index, ends])
+    np.testing.assert_array_equal(off_grid_values(trajectory, index), every[index])
+    assert every.size == 2 * m * nq + trajectory.motion_law.breaks.size * 2 * nq

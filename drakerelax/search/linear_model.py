@@ -253,7 +253,7 @@ def finite_difference_model(search, base):
     off0 = every[chosen]
 
     def off_grid(trial):
-        return off_grid_values(trial.trajectory)[chosen]
+        return off_grid_values(trial.trajectory, chosen)
 
     fd_step = search.fd_step
     signs = {k: list(space.fd_signs(base.u, k, fd_step)) for k in range(space.n)}

@@ -38,7 +38,7 @@ def knot_times(motion_law, x):
     moving = sd > 1e-6  # at rest (the ends) a Newton step would fly off
     times[moving] -= (s[moving] - x[moving]) / sd[moving]
     times = np.clip(times, 0.0, motion_law.duration)
-    times[0], times[-1] = 0.0, motion_law.duration
+    times[x <= 0.0], times[x >= 1.0] = 0.0, motion_law.duration  # the path's ends
     return times
 
 
@@ -77,15 +77,36 @@ def break_times(motion_law):
     return np.concatenate([b - epsilon, b + epsilon])
 
 
-def off_grid_values(trajectory):
+def off_grid_values(trajectory, index=None):
     """Every jerk value of :func:`max_jerk_off_grid`, flat and in a fixed order for a
-    path of the same shape (knot, side, joint; then break side, joint): what a finite
-    difference of two paths compares. The ends' missing sides count 0."""
-    knots = np.nan_to_num(knot_end_jerk(trajectory), nan=0.0).ravel()
-    t = break_times(trajectory.motion_law)
-    if not t.size:
-        return knots
-    return np.concatenate([knots, trajectory.evaluate(t)[3].ravel()])
+    path of the same shape (side, knot, joint as :func:`knot_end_jerk`; then break
+    side, joint), or those at ``index`` only: what a finite difference of two paths
+    compares. The ends' missing sides count 0."""
+    path, law = trajectory._path, trajectory.motion_law
+    m, nq = path.x.size, path.c.shape[2]
+    t = break_times(law)
+    if index is None:
+        knots = np.nan_to_num(knot_end_jerk(trajectory), nan=0.0).ravel()
+        return np.concatenate([knots, trajectory.evaluate(t)[3].ravel()]) if t.size else knots
+    index = np.asarray(index, np.int64)
+    out = np.zeros(index.size)
+    at_knot = index < 2 * m * nq
+    f = index[at_knot]
+    side, k, j = f // (m * nq), (f // nq) % m, f % nq
+    piece = k - 1 + side  # the left piece ends at the knot, the right one starts there
+    ok = (piece >= 0) & (piece <= m - 2)
+    if ok.any():
+        k, j, piece = k[ok], j[ok], piece[ok]
+        s, sd, sdd, sddd = law.evaluate(knot_times(law, path.x[k]))
+        h = np.clip(s, 0.0, 1.0) - path.x[piece]
+        c = path.c[:, piece, j]
+        values = piece_jerk(c[0], c[1], c[2], h, sd, sd**3, sdd, sddd)
+        out[np.flatnonzero(at_knot)[ok]] = values
+    g = index[~at_knot] - 2 * m * nq
+    if g.size:
+        needed, where = np.unique(g // nq, return_inverse=True)
+        out[~at_knot] = trajectory.evaluate(t[needed])[3][where, g % nq]
+    return out
 
 
 def max_jerk_off_grid(trajectory):
