@@ -52,7 +52,7 @@ def search_figures():
 
     from drakerelax.scenario import MinimaxSettings
     from drakerelax.search import driver
-    from drakerelax.search.linear_model import JACOBIAN_EVALUATIONS
+    from drakerelax.search.core import JACOBIAN_EVALUATIONS
 
     # The final checks (Drake's distances on every sample of the initial and the best
     # path) are timed apart: they are no part of the search, and only a run with

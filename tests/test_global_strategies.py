@@ -11,6 +11,7 @@ import drakerelax as dr
 from drakerelax.scenario import scenario_from_yaml
 from drakerelax.scenario.seed import seed_branches
 from drakerelax.search.basin_hopping import hop
+from drakerelax.search.core import JACOBIAN_EVALUATIONS
 from drakerelax.search.warm_start import StartPoint
 
 LOCAL = "optimizer: {minimax: {max_evaluations: 150}}"
@@ -49,7 +50,10 @@ def test_basin_hopping_is_seeded_and_no_worse_than_its_first_minimax(small_local
     plain = dr.optimize(small_local, "minimax", max_evaluations=150)
     assert first.cost == again.cost
     assert first.cost <= plain.cost
-    assert first.evaluations <= 700 + 150  # the budget, and at most one hop's admission over
+    # The budget counts a Jacobian as minimax does (8 evaluations), at most one hop's
+    # admission over.
+    assert first.evaluations + JACOBIAN_EVALUATIONS * first.jacobians <= 700 + 150
+    assert first.jacobians > 0
     assert np.all(np.diff(first.history) <= 0) and first.history[-1] == first.cost
     assert any("basin_hopping" in note and "hops" in note for note in first.notes)
     assert first.feasible

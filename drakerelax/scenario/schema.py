@@ -170,7 +170,7 @@ class GlobalSettings:
     restarts: int = 3  #: random starts besides the nominal one
     shrink: float = 0.5  #: random starts: the parameter sets scaled by this about u = 0
     seed: int = 0  #: random starts, hops and CMA-ES are seeded: runs are reproducible
-    max_evaluations: int = 60000  #: over all local runs
+    max_evaluations: int = 60000  #: over all local runs (an analytic Jacobian counts as 8)
     redraws: int = 4  #: a start that breaks a limit is redrawn (closer in) this often
     hop_min: float = 0.05  #: basin hopping: perturbation, in fractions of each range ...
     hop_max: float = 0.25  #: ... drawn per hop between hop_min and hop_max

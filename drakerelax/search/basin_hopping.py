@@ -19,7 +19,7 @@ once per round.
 import numpy as np
 
 from drakerelax.motion import Nodes
-from drakerelax.search.core import RELATIVE_GAIN
+from drakerelax.search.core import RELATIVE_GAIN, budget_spent
 from drakerelax.search.starts import (
     LocalStart,
     admit_or_redraw,
@@ -53,7 +53,7 @@ EMPTY_ROUNDS = 10
 def basin_hopping(evaluator, start, settings, run, local, law_nodes, executor, scenario):
     """See the module docstring; the best is in ``run``."""
     rng = np.random.default_rng(settings.seed)
-    first = evaluator.evaluations
+    first = budget_spent(evaluator)
     total = settings.max_evaluations
     best = local_run(
         evaluator, start, budgeted(local, total, evaluator, first, total), law_nodes, run

@@ -9,6 +9,7 @@ branches whose nominal chain breaks, or breaks a limit, are named in the notes.
 """
 
 from drakerelax.scenario.seed import seed_branches
+from drakerelax.search.core import budget_spent
 from drakerelax.search.starts import LocalStart, budgeted, point_of, run_starts
 
 
@@ -45,7 +46,7 @@ def branch_starts(evaluator, require_feasible, max_branches):
 
 def branches(evaluator, start, settings, run, local, law_nodes, executor, scenario):
     """See the module docstring; the best is in ``run``."""
-    first = evaluator.evaluations
+    first = budget_spent(evaluator)
     starts, note = branch_starts(evaluator, run.require_feasible, settings.max_branches)
     run.notes.append(note)
     if not starts:

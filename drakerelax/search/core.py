@@ -25,6 +25,18 @@ from threadpoolctl import threadpool_limits
 
 from drakerelax.errors import StopReason
 
+#: What one analytic Jacobian counts against ``max_evaluations``: a fixed number, so the
+#: budget is predictable; about its cost in evaluations' time on case A
+#: (benchmarks/bench_jacobian.py).
+JACOBIAN_EVALUATIONS = 8
+
+
+def budget_spent(evaluator):
+    """What an evaluator has spent of a ``max_evaluations`` budget: its evaluations,
+    each analytic Jacobian as :data:`JACOBIAN_EVALUATIONS` (minimax's own count, and the
+    global layer's over all its local runs)."""
+    return evaluator.evaluations + JACOBIAN_EVALUATIONS * evaluator.jacobians
+
 
 def one_blas_thread(function):
     """``function``, run with OpenBLAS limited to one thread (a decorator).

@@ -33,7 +33,7 @@ from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
 from drakerelax.search.basin_hopping import basin_hopping
 from drakerelax.search.branches import branches
-from drakerelax.search.core import Run, Stop
+from drakerelax.search.core import Run, Stop, budget_spent
 from drakerelax.search.parameter_sets import StepSpace
 from drakerelax.search.starts import LocalStart, admit_or_redraw, budgeted, local_run, run_starts
 from drakerelax.search.warm_start import StartPoint
@@ -50,7 +50,7 @@ def random_starts(volumes, count, shrink, seed):
 
 
 def _restarts(evaluator, start, settings, run, local, law_nodes, executor, scenario):
-    first = evaluator.evaluations
+    first = budget_spent(evaluator)
     initial_law = evaluator.motion_law
     draws = random_starts(
         evaluator.volumes,
@@ -98,7 +98,7 @@ def _cma(evaluator, start, settings, run, local, law_nodes):
     import cma
 
     space = StepSpace(evaluator.volumes)
-    first = evaluator.evaluations
+    first = budget_spent(evaluator)
     penalty = 10.0 * start.cost + 1.0
     lower = np.array([evaluator.volumes[i].lower[j] / span for i, j, span, _ in space.coords])
     upper = np.array([evaluator.volumes[i].upper[j] / span for i, j, span, _ in space.coords])
@@ -116,7 +116,7 @@ def _cma(evaluator, start, settings, run, local, law_nodes):
         points, scores = es.ask(), []
         for x in points:
             run.check_time()
-            if evaluator.evaluations - first >= settings.max_evaluations:
+            if budget_spent(evaluator) - first >= settings.max_evaluations:
                 raise Stop(StopReason.EVALUATIONS)
             u, _ = space.apply(zero, None, np.asarray(x))
             try:

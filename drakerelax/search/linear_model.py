@@ -10,7 +10,7 @@ Two Jacobians (``optimizer.minimax.jacobian``):
   the trajectory builder (:mod:`drakerelax.trajectory.tangents`); the law's node columns
   by the chain rule; the clearance rows from the covering spheres' centre Jacobians
   (:mod:`drakerelax.check.clearance_tangents`, asked for :data:`CLEARANCE_BACKOFF`
-  beyond the margin). No evaluation is spent; :data:`JACOBIAN_EVALUATIONS` says what one
+  beyond the margin). No evaluation is spent; ``core.JACOBIAN_EVALUATIONS`` says what one
   counts against ``max_evaluations``. A via-point whose tool Jacobian is singular has
   its coordinates frozen for the step (they replace the branch-jump test).
 - ``finite_difference``, the reference: one forward difference per variable, one IK
@@ -34,10 +34,6 @@ ACROSS_FRACTION = 0.4
 #: What the LP asks of the exact clearance rows beyond the margin (m): see
 #: :mod:`drakerelax.check.clearance_tangents` ("In the LP").
 CLEARANCE_BACKOFF = 2e-4
-#: What one analytic Jacobian counts against ``max_evaluations``: a fixed number, so the
-#: budget is predictable; about its cost in evaluations' time on case A
-#: (benchmarks/bench_jacobian.py).
-JACOBIAN_EVALUATIONS = 8
 _ORDER = {"q": 0, "qd": 1, "qdd": 2}
 
 

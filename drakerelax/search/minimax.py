@@ -56,12 +56,8 @@ from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.evaluation.costs import max_joint_jerk, rms_joint_jerk
 from drakerelax.motion import Nodes, nodes_from
 from drakerelax.scenario.schema import MinimaxSettings
-from drakerelax.search.core import Run, Stop, frees_clearance
-from drakerelax.search.linear_model import (
-    JACOBIAN_EVALUATIONS,
-    analytic_model,
-    finite_difference_model,
-)
+from drakerelax.search.core import JACOBIAN_EVALUATIONS, Run, Stop, frees_clearance
+from drakerelax.search.linear_model import analytic_model, finite_difference_model
 from drakerelax.search.minimax_lp import (
     EpigraphLP,
     restoration_step,

@@ -24,7 +24,7 @@ import numpy as np
 from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.motion import Nodes
 from drakerelax.scenario.schema import MinimaxSettings
-from drakerelax.search.core import Run, Stop, one_blas_thread
+from drakerelax.search.core import Run, Stop, budget_spent, one_blas_thread
 from drakerelax.search.minimax import minimax
 from drakerelax.search.warm_start import StartPoint, evaluate_start
 
@@ -87,8 +87,9 @@ def local_run(evaluator, origin, local, law_nodes, run):
 
 def budgeted(local, total, evaluator, first_evaluation, share):
     """``local`` with at most ``share`` evaluations and no more than what is left of
-    ``total`` since ``first_evaluation``; Stop when nothing is left."""
-    left = total - (evaluator.evaluations - first_evaluation)
+    ``total`` since ``first_evaluation`` (both as :func:`budget_spent` counts); Stop when
+    nothing is left."""
+    left = total - (budget_spent(evaluator) - first_evaluation)
     if left <= 0:
         raise Stop(StopReason.EVALUATIONS)
     return replace(local, max_evaluations=int(min(local.max_evaluations, share, left)))
@@ -159,7 +160,7 @@ def _on_executor(evaluator, run, starts, local, law_nodes, executor, scenario):
         run.check_time()
         best = origin
         if outcome is not None:
-            outcome, spent = outcome
+            outcome, (spent, jacobians) = outcome
             values = outcome.law_values if outcome.law_values is not None else _law_values(origin)
             law = None if values is None else Nodes(origin.trajectory.duration, values)
             try:  # verified here: warm-started from the worker's IK solutions
@@ -169,6 +170,7 @@ def _on_executor(evaluator, run, starts, local, law_nodes, executor, scenario):
             # The worker's local run counts, as in this process (its result's re-evaluation
             # here once, not twice): the budgets of both ways agree.
             evaluator.evaluations += spent - 1
+            evaluator.jacobians += jacobians
         run.offer(best)
         run.end_iteration()
         bests.append(best)
@@ -178,8 +180,8 @@ def _on_executor(evaluator, run, starts, local, law_nodes, executor, scenario):
 @one_blas_thread
 def start_task(scenario_yaml, base_dir, start, law_values, local, law_nodes, require_feasible):
     """Worker side of one start: rebuild the problem, run ``minimax`` from ``start``;
-    returns the best's :class:`StartPoint` and the evaluations of the local run, or None
-    when the start is not admitted."""
+    returns the best's :class:`StartPoint` and the evaluations and Jacobians of the local
+    run, or None when the start is not admitted."""
     from drakerelax.evaluation.evaluator import Evaluator
     from drakerelax.scenario import scenario_from_yaml
 
@@ -190,7 +192,7 @@ def start_task(scenario_yaml, base_dir, start, law_values, local, law_nodes, req
     if origin is None:
         return None
     local = local if isinstance(local, MinimaxSettings) else MinimaxSettings(**vars(local))
-    admitted_at = evaluator.evaluations
+    admitted_at, jacobians_at = evaluator.evaluations, evaluator.jacobians
     sub = Run(origin, None, require_feasible)
     best, _ = sub.execute(functools.partial(minimax, law_nodes=law_nodes), evaluator, local)
-    return point_of(best), evaluator.evaluations - admitted_at
+    return point_of(best), (evaluator.evaluations - admitted_at, evaluator.jacobians - jacobians_at)
