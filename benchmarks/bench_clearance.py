@@ -118,22 +118,10 @@ def search_figures():
     print(f"P with clearance, exact / differenced: wall {a[0] / f[0]:.2f}, CPU {a[1] / f[1]:.2f}")
     # As bench_jacobian.py's five runs of case A: one input changed by 1e-9 relative.
     costs = []
+    from bench_jacobian import perturbed
+
     for change in ("none", "cone angle", "isocenter", "duration", "margin"):
-        scenario = dr.load_scenario(dr.bundled_scenario("carm_patient"))
-        if change == "cone angle":
-            v = scenario.volumes[3]
-            v.angle_tolerance *= 1 + 1e-9
-            v.lower[1:3], v.upper[1:3] = -v.angle_tolerance, v.angle_tolerance
-        elif change == "isocenter":
-            for v in scenario.volumes:
-                v.apex = v.apex * (1 + 1e-9)
-        elif change == "duration":
-            law = scenario.motion_law
-            scenario.motion_law = type(law)(
-                law.duration * (1 + 1e-9), law.accel_fraction, law.values.size
-            )
-        elif change == "margin":
-            scenario.clearance.min_distance *= 1 + 1e-9
+        scenario = perturbed(change, "carm_patient")
         result = dr.optimize(scenario, "minimax")
         costs.append(result.cost)
         print(f"  P, {change} changed by 1e-9: {result.cost:.5f} (feasible {result.feasible})")

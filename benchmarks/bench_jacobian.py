@@ -71,9 +71,11 @@ def cpu_ms(fn, repeats):
     return (time.process_time() - t0) * 1e3 / repeats
 
 
-def perturbed(change):
-    """Case A with one input changed by 1e-9 relative (the YAML values themselves)."""
-    scenario = dr.load_scenario(dr.bundled_scenario("carm_case_a"))
+def perturbed(change, name="carm_case_a"):
+    """A bundled scenario (case A) with one input changed by 1e-9 relative (the YAML
+    values themselves): a cone angle, the isocenter, the duration or the clearance
+    margin ("none": none)."""
+    scenario = dr.load_scenario(dr.bundled_scenario(name))
     if change == "cone angle":
         v = scenario.volumes[3]
         v.angle_tolerance *= 1 + 1e-9
@@ -86,6 +88,8 @@ def perturbed(change):
         scenario.motion_law = type(law)(
             law.duration * (1 + 1e-9), law.accel_fraction, law.values.size
         )
+    elif change == "margin":
+        scenario.clearance.min_distance *= 1 + 1e-9
     return scenario
 
 

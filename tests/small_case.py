@@ -91,3 +91,27 @@ def run_cli(*args, cwd=None):
         cwd=cwd,
         timeout=600,
     )
+
+
+#: A one-joint arm (the joint's axis z): a sphere of radius POINTER_TIP at POINTER_ARM from
+#: the axis, the tool at its centre (clearance tests with a closed form).
+POINTER_ARM, POINTER_TIP = 0.8, 0.1
+POINTER_URDF = f"""<?xml version="1.0"?>
+<robot name="pointer">
+  <link name="base"/>
+  <link name="arm">
+    <inertial><mass value="1"/>
+      <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision name="tip"><origin xyz="{POINTER_ARM} 0 0"/>
+      <geometry><sphere radius="{POINTER_TIP}"/></geometry></collision>
+  </link>
+  <link name="tool"/>
+  <joint name="turn" type="revolute">
+    <parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-4" upper="4" velocity="3" effort="1"/>
+  </joint>
+  <joint name="tool_joint" type="fixed">
+    <parent link="arm"/><child link="tool"/><origin xyz="{POINTER_ARM} 0 0"/>
+  </joint>
+</robot>
+"""

@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from small_case import POINTER_ARM, POINTER_TIP, POINTER_URDF
 
 import drakerelax as dr
 from drakerelax.check.clearance import ClearanceCheck, SphereModel, scene_graph_clearance
@@ -16,26 +17,7 @@ from drakerelax.robot.obstacles import SphereSpec, obstacle
 from drakerelax.scenario.schema import ClearanceSpec
 
 #: A one-joint arm: a sphere of radius TIP_R at distance ARM from the joint axis (z).
-ARM, TIP_R = 0.8, 0.1
-ONE_JOINT = f"""<?xml version="1.0"?>
-<robot name="pointer">
-  <link name="base"/>
-  <link name="arm">
-    <inertial><mass value="1"/>
-      <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision name="tip"><origin xyz="{ARM} 0 0"/>
-      <geometry><sphere radius="{TIP_R}"/></geometry></collision>
-  </link>
-  <link name="tool"/>
-  <joint name="turn" type="revolute">
-    <parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
-    <limit lower="-4" upper="4" velocity="3" effort="1"/>
-  </joint>
-  <joint name="tool_joint" type="fixed">
-    <parent link="arm"/><child link="tool"/><origin xyz="{ARM} 0 0"/>
-  </joint>
-</robot>
-"""
+ARM, TIP_R, ONE_JOINT = POINTER_ARM, POINTER_TIP, POINTER_URDF
 #: The obstacle: a sphere of radius BALL_R centred at BALL.
 BALL, BALL_R = np.array([0.0, 1.0, 0.0]), 0.15
 

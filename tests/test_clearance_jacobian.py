@@ -22,6 +22,8 @@ import math
 import numpy as np
 import pytest
 from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
+from small_case import POINTER_ARM, POINTER_TIP, POINTER_URDF
+from test_jacobian import trial_pair
 
 import drakerelax as dr
 from drakerelax.check import clearance_kernel
@@ -115,26 +117,8 @@ def test_centre_jacobians_match_drake(patient):
 
 #: A one-joint arm (z axis) with a sphere of radius TIP_R at ARM from the axis, and a box
 #: whose face y = FACE_Y the sphere passes in front of (|x| < the box's half width).
-ARM, TIP_R, FACE_Y = 0.8, 0.1, 1.0
-POINTER = f"""<?xml version="1.0"?>
-<robot name="pointer">
-  <link name="base"/>
-  <link name="arm">
-    <inertial><mass value="1"/>
-      <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision name="tip"><origin xyz="{ARM} 0 0"/>
-      <geometry><sphere radius="{TIP_R}"/></geometry></collision>
-  </link>
-  <link name="tool"/>
-  <joint name="turn" type="revolute">
-    <parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
-    <limit lower="-4" upper="4" velocity="3" effort="1"/>
-  </joint>
-  <joint name="tool_joint" type="fixed">
-    <parent link="arm"/><child link="tool"/><origin xyz="{ARM} 0 0"/>
-  </joint>
-</robot>
-"""
+ARM, TIP_R, FACE_Y = POINTER_ARM, POINTER_TIP, 1.0
+POINTER = POINTER_URDF
 
 
 def test_one_sphere_before_a_box_in_closed_form(tmp_path):
@@ -216,16 +200,7 @@ def test_patient_rows_match_central_differences(patient, point):
         terms = at_base.terms
         compared, skipped = 0, 0
         for k in range(space.n):
-            trials = []
-            for sign in (1, -1):
-                d = np.zeros(space.n)
-                d[k] = sign * STEP
-                u, law_k = space.apply(base.u, law, d)
-                if k >= space.n_path:  # a law node: the same path under another law
-                    trials.append(evaluator.evaluate_motion_law(law_k, base))
-                else:
-                    trials.append(evaluator.evaluate(u, base))
-            plus, minus = trials
+            plus, minus = trial_pair(evaluator, space, law, base, k, STEP)
             cd = (plus.clearance[flat] - minus.clearance[flat]) / (2 * STEP)
             same = np.all(_terms(evaluator, plus, flat) == terms, axis=1) & np.all(
                 _terms(evaluator, minus, flat) == terms, axis=1

@@ -70,22 +70,38 @@ def pieces(evaluation):
     return np.clip(np.searchsorted(path.x, sigma, "right") - 1, 0, path.x.size - 2)
 
 
+def trial_pair(evaluator, space, law, base, k, step=None):
+    """The evaluations at u ± step (default: the module's STEP, read at the call, which
+    a test may set) along variable k (a law node's: the same path under the changed
+    law), for a central difference."""
+    step = STEP if step is None else step
+    trials = []
+    for sign in (1, -1):
+        d = np.zeros(space.n)
+        d[k] = sign * step
+        u, law_k = space.apply(base.u, law, d)
+        if k >= space.n_path:  # a law node: the same path under another law
+            trials.append(evaluator.evaluate_motion_law(law_k, base))
+        else:
+            trials.append(evaluator.evaluate(u, base))
+    return trials
+
+
+def column_error(evaluator, space, base, model, k, h):
+    """The median disagreement of the model's jerk column k with central differences
+    at step h, relative to the differences' largest entry (a path column)."""
+    plus, minus = trial_pair(evaluator, space, None, base, k, h)
+    cd = (plus.samples.qddd - minus.samples.qddd).ravel() / (2 * h)
+    return np.median(np.abs(model.J[:, k] - cd)) / np.max(np.abs(cd))
+
+
 def compare(evaluator, space, law, base, columns):
     """Largest relative disagreement of the model with central differences, over the
     rows that keep their piece, per column; and the fraction of rows skipped."""
     model = analytic_model(evaluator, space, law, base, limit_fraction=0.3)
     worst, skipped, largest = [], [], []
     for k in columns:
-        trials = []
-        for sign in (1, -1):
-            d = np.zeros(space.n)
-            d[k] = sign * STEP
-            u, law_k = space.apply(base.u, law, d)
-            if k >= space.n_path:  # a law node: the same path under another law
-                trials.append(evaluator.evaluate_motion_law(law_k, base))
-            else:
-                trials.append(evaluator.evaluate(u, base))
-        plus, minus = trials
+        plus, minus = trial_pair(evaluator, space, law, base, k)
         same = (pieces(plus) == pieces(minus)) & (pieces(plus) == pieces(base))
         keep = np.repeat(same, base.samples.q.shape[1])
         skipped.append(1 - keep.mean())
@@ -190,13 +206,7 @@ def test_seam_with_drake_ik_matches_central_differences():
     for k in (0, 7, 15):
         values = []
         for h in (2e-2, 1e-2):
-            trials = []
-            for sign in (1, -1):
-                d = np.zeros(space.n)
-                d[k] = sign * h
-                trials.append(evaluator.evaluate(space.apply(base.u, None, d)[0], base))
-            cd = (trials[0].samples.qddd - trials[1].samples.qddd).ravel() / (2 * h)
-            values.append(np.median(np.abs(model.J[:, k] - cd)) / np.max(np.abs(cd)))
+            values.append(column_error(evaluator, space, base, model, k, h))
         # Central differences converge to the exact column: the error falls with h.
         assert values[1] < 0.6 * values[0] or values[1] < 1e-3, (k, values)
 

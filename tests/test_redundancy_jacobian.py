@@ -18,7 +18,7 @@ import pytest
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import SnoptSolver, SolverOptions
 from redundant_arms import redundant_scenario
-from test_jacobian import TOL, compare, interior_point
+from test_jacobian import TOL, column_error, compare, interior_point
 
 import drakerelax as dr
 from drakerelax.robot.ik import solve_via_point
@@ -185,13 +185,7 @@ def test_model_with_drake_ik_converges_to_central_differences(tmp_path):
         k = space.index[(i, scenario.volumes[i].num_parameters - 1)]
         values = []
         for h in (2e-2, 1e-2):
-            trials = []
-            for sign in (1, -1):
-                d = np.zeros(space.n)
-                d[k] = sign * h
-                trials.append(evaluator.evaluate(space.apply(base.u, None, d)[0], base))
-            cd = (trials[0].samples.qddd - trials[1].samples.qddd).ravel() / (2 * h)
-            values.append(np.median(np.abs(model.J[:, k] - cd)) / np.max(np.abs(cd)))
+            values.append(column_error(evaluator, space, base, model, k, h))
         assert values[1] < 0.6 * values[0] or values[1] < 1e-3, (k, values)
 
 
