@@ -56,7 +56,13 @@ from drakerelax.errors import DrakeRelaxError, StopReason
 from drakerelax.evaluation.costs import max_joint_jerk, rms_joint_jerk
 from drakerelax.motion import Nodes, nodes_from
 from drakerelax.scenario.schema import MinimaxSettings
-from drakerelax.search.core import JACOBIAN_EVALUATIONS, Run, Stop, frees_clearance
+from drakerelax.search.core import (
+    JACOBIAN_EVALUATIONS,
+    Run,
+    Stop,
+    budget_spent,
+    frees_clearance,
+)
 from drakerelax.search.linear_model import analytic_model, finite_difference_model
 from drakerelax.search.minimax_lp import (
     EpigraphLP,
@@ -75,7 +81,7 @@ class _Minimax:
         self.evaluator, self.run, self.settings = evaluator, run, settings
         self.space, self.law = space, law
         self.first_evaluation = evaluator.evaluations
-        self.first_jacobian = evaluator.jacobians
+        self.first_budget = budget_spent(evaluator)
         nq = run.best.samples.qddd.shape[1]
         self.lp = EpigraphLP(settings, nq)
         self.fd_step = settings.fd_step
@@ -105,9 +111,7 @@ class _Minimax:
 
     def used(self):
         """Evaluations spent, an analytic Jacobian counted as JACOBIAN_EVALUATIONS."""
-        jacobians = self.evaluator.jacobians - self.first_jacobian
-        spent = self.evaluator.evaluations - self.first_evaluation
-        return spent + JACOBIAN_EVALUATIONS * jacobians
+        return budget_spent(self.evaluator) - self.first_budget
 
     def spend(self, count=1):
         self.run.check_time()

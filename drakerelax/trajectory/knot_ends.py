@@ -49,6 +49,23 @@ def piece_jerk(c3, c2, c1, h, sd, sd3, sdd, sddd):
     return 6 * c3 * sd3 + 3 * q2 * sd * sdd + q1 * sddd
 
 
+#: The knots of each side, by piece a (which spans knots a and a + 1): the left piece's
+#: value is at its end knot a + 1, the right piece's at its start knot a.
+SIDES = ((0, -1, slice(1, None)), (1, 0, slice(0, -1)))
+
+
+def side_jerk(c, x, sigma, sd, sd3, sdd, sddd):
+    """The jerk of every piece at its end knot and at its start knot, (2, m − 1, nq), from
+    the re-spline's coefficients ``c`` (4, m − 1, nq) and knots ``x`` (m,), and, at each
+    knot's time (m, 1), σ and the law's ṡ, ṡ³, s̈, s⃛ (:data:`SIDES`)."""
+    c3, c2, c1 = c[0], c[1], c[2]
+    out = np.empty((2,) + c3.shape)
+    for side, _, knots in SIDES:
+        h = sigma[knots] - x[:-1, None]
+        out[side] = piece_jerk(c3, c2, c1, h, sd[knots], sd3[knots], sdd[knots], sddd[knots])
+    return out
+
+
 def knot_end_jerk(trajectory):
     """The jerk at every knot's time on the piece before it and the piece after it,
     (2, m, nq): [0] the left piece's (NaN at the first knot), [1] the right's (NaN at
@@ -58,13 +75,10 @@ def knot_end_jerk(trajectory):
     m, nq = x.size, c.shape[2]
     t = knot_times(trajectory.motion_law, x)
     s, sd, sdd, sddd = (v[:, None] for v in trajectory.motion_law.evaluate(t))
-    sigma = np.clip(s, 0.0, 1.0)
-    c3, c2, c1 = c[0], c[1], c[2]  # piece a spans knots a and a + 1
+    jerk = side_jerk(c, x, np.clip(s, 0.0, 1.0), sd, sd**3, sdd, sddd)
     out = np.full((2, m, nq), np.nan)
-    for side, knots, offset in ((0, slice(1, m), x[:-1, None]), (1, slice(0, m - 1), x[:-1, None])):
-        h = sigma[knots] - offset
-        law = sd[knots], sd[knots] ** 3, sdd[knots], sddd[knots]
-        out[side, knots] = piece_jerk(c3, c2, c1, h, *law)
+    for side, _, knots in SIDES:
+        out[side, knots] = jerk[side]
     return out
 
 
@@ -112,11 +126,7 @@ def off_grid_values(trajectory, index=None):
 def max_jerk_off_grid(trajectory):
     """max |q⃛| where the cost grid may not look (rad/s³): both sides of every knot of
     the re-spline, and both sides of every break of the law."""
-    peak = float(np.nanmax(np.abs(knot_end_jerk(trajectory))))
-    t = break_times(trajectory.motion_law)
-    if t.size:
-        peak = max(peak, float(np.max(np.abs(trajectory.evaluate(t)[3]))))
-    return peak
+    return float(np.max(np.abs(off_grid_values(trajectory))))
 
 
 def knot_rows(linear, level, keep=None):
@@ -126,13 +136,12 @@ def knot_rows(linear, level, keep=None):
     past the grid. (rows (E, 4) for ``via_tangents``, values (E,)); a row's sample is
     the grid's size plus the knot's index, its order 4 (the piece's start) or 5 (end)."""
     N, m = linear.t.size, linear.x.size
-    _, sd, _, sd3, sdd, sddd = (v[N:, None] for v in linear.row_law)
-    sigma = np.clip(linear.row_law[0][N:], 0.0, 1.0)[:, None]
-    c3, c2, c1 = linear.c[0], linear.c[1], linear.c[2]
+    _, sd, _, sd3, sdd, sddd = (v[N : N + m, None] for v in linear.row_law)
+    sigma = np.clip(linear.row_law[0][N : N + m], 0.0, 1.0)[:, None]
+    sides = side_jerk(linear.c, linear.x, sigma, sd, sd3, sdd, sddd)
     rows, values = [], []
-    for shift, knots in ((-1, slice(1, m)), (0, slice(0, m - 1))):
-        h = sigma[knots] - linear.x[:-1, None]  # piece a: knot a + 1 (left), a (right)
-        jerk = piece_jerk(c3, c2, c1, h, sd[knots], sd3[knots], sdd[knots], sddd[knots])
+    for side, shift, _ in SIDES:
+        jerk = sides[side]  # by piece a: at knot a + 1 (left side), a (right)
         selected = np.abs(jerk) >= level
         if keep is not None and len(keep):
             ks, kj, kshift = np.asarray(keep, np.int64).T

@@ -183,11 +183,11 @@ class PathLinearisation:
         self.row_t = np.concatenate([t, self.knot_t, self.break_t])
         off_grid = law_values(motion_law, self.row_t[t.size :])
         self.row_law = tuple(np.concatenate([a, b]) for a, b in zip(self.law, off_grid))
-        sigma = np.clip(self.row_law[0][t.size + self.x.size :], 0.0, 1.0)
-        self.break_piece = np.clip(np.searchsorted(self.x, sigma, "right") - 1, 0, self.x.size - 2)
-        sigma = np.clip(self.law[0], 0.0, 1.0)
-        self.piece = np.clip(np.searchsorted(self.x, sigma, "right") - 1, 0, self.x.size - 2)
-        self.h = sigma - self.x[self.piece]
+        # Each row time's own piece: the grid's samples', and the breaks' sides'.
+        sigma = np.clip(self.row_law[0], 0.0, 1.0)
+        piece = np.clip(np.searchsorted(self.x, sigma, "right") - 1, 0, self.x.size - 2)
+        self.piece, self.break_piece = piece[: t.size], piece[t.size + self.x.size :]
+        self.h = sigma[: t.size] - self.x[self.piece]
         self._prepare_samples()
 
     def via_tangents(self, via, dq, rows, other=None, jerk=None):
