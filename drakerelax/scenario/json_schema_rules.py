@@ -15,6 +15,7 @@ from drakerelax.scenario.settings import (
     _MAY_BE_ZERO,
     GLOBAL_STRATEGIES,
     MINIMAX_JACOBIANS,
+    MINIMAX_LP_SOLVERS,
     STEP_RULES,
 )
 
@@ -27,6 +28,7 @@ ENUMS = {
     "OptimizerSpec.step_rule": STEP_RULES,
     "GlobalSettings.strategy": GLOBAL_STRATEGIES,
     "MinimaxSettings.jacobian": MINIMAX_JACOBIANS,
+    "MinimaxSettings.lp_solver": MINIMAX_LP_SOLVERS,
     "PlacementSpec.objective": ("cost", "min_duration", "both"),
 }
 

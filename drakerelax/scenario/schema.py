@@ -144,6 +144,7 @@ class MinimaxSettings:
     iterations: int = 500  #: SLP iterations at most
     max_evaluations: int = 4000  #: evaluations at most; an analytic Jacobian counts as 8
     jacobian: str = "analytic"  #: "analytic" (exact, forward mode) or "finite_difference"
+    lp_solver: str = "daqp"  #: the epigraph LPs: "daqp" (dense, proximal) or "highs" (simplex)
     trust_region: float = 0.02  #: initial half-width of the box |d| ≤ Δ
     trust_region_min: float = 1e-4  #: stop when Δ falls below this
     trust_region_max: float = 0.5

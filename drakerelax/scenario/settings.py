@@ -14,6 +14,7 @@ STEP_RULES = ("sweep", "per_coordinate")
 GLOBAL_STRATEGIES = ("basin_hopping", "branches", "restarts", "cma")
 #: Jacobians of ``minimax`` (search/linear_model.py).
 MINIMAX_JACOBIANS = ("analytic", "finite_difference")
+MINIMAX_LP_SOLVERS = ("daqp", "highs")
 
 #: Settings that may be zero; every other number of minimax/global must be positive.
 _MAY_BE_ZERO = {
@@ -70,6 +71,11 @@ def check_optimizer(o):
             raise ScenarioError(
                 f"optimizer.minimax.jacobian: unknown Jacobian '{o.minimax.jacobian}' "
                 f"(known: {', '.join(MINIMAX_JACOBIANS)})"
+            )
+        if o.minimax.lp_solver not in MINIMAX_LP_SOLVERS:
+            raise ScenarioError(
+                f"optimizer.minimax.lp_solver: unknown LP solver '{o.minimax.lp_solver}' "
+                f"(known: {', '.join(MINIMAX_LP_SOLVERS)})"
             )
     g = o.global_search
     if g is not None:

@@ -9,6 +9,7 @@ computed once on the final and the initial path.
 
 import dataclasses
 import functools
+import importlib
 import logging
 import time
 from typing import NamedTuple
@@ -19,8 +20,6 @@ from drakerelax.errors import DrakeRelaxError, IKError, StopReason
 from drakerelax.evaluation.evaluator import Evaluator
 from drakerelax.scenario.schema import GlobalSettings, MinimaxSettings
 from drakerelax.search.core import Run, one_blas_thread
-from drakerelax.search.global_search import global_search
-from drakerelax.search.minimax import minimax
 from drakerelax.search.motion_law import law_search
 from drakerelax.search.notes import (
     collision_note,
@@ -30,26 +29,39 @@ from drakerelax.search.notes import (
     unchecked,
 )
 from drakerelax.search.results import Result, via_points_of
-from drakerelax.search.rubber_band import RubberBandSettings, rubber_band
+from drakerelax.search.rubber_band import RubberBandSettings
 from drakerelax.search.warm_start import evaluate_start, projected, start_law, start_point
 
 
 class Method(NamedTuple):
-    """A search method: its function, the dataclass of its settings, where a scenario
-    keeps them (``optimizer.<key>``; None: the top-level ``optimizer`` fields), and
-    whether it can optimise the motion law jointly with the path."""
+    """A search method: where its function is (``module:name``), the dataclass of its
+    settings, where a scenario keeps them (``optimizer.<key>``; None: the top-level
+    ``optimizer`` fields), and whether it can optimise the motion law jointly with the
+    path."""
 
-    function: object
+    where: str
     settings: type
     key: object
     joint_law: bool
 
+    @property
+    def function(self):
+        """The method's function, imported on first use: a run imports only its own
+        method (minimax's LP solver and the global layer's starts cost ≈ 0.2 s to
+        import, which a rubber-band run does not need)."""
+        module, name = self.where.split(":")
+        return getattr(importlib.import_module(module), name)
+
 
 #: The search methods by name (``optimizer.method``, ``--method``).
 METHODS = {
-    "rubber_band": Method(rubber_band, RubberBandSettings, None, False),
-    "minimax": Method(minimax, MinimaxSettings, "minimax", True),
-    "global": Method(global_search, GlobalSettings, "global_search", True),
+    "rubber_band": Method(
+        "drakerelax.search.rubber_band:rubber_band", RubberBandSettings, None, False
+    ),
+    "minimax": Method("drakerelax.search.minimax:minimax", MinimaxSettings, "minimax", True),
+    "global": Method(
+        "drakerelax.search.global_search:global_search", GlobalSettings, "global_search", True
+    ),
 }
 DEFAULT_METHOD = "minimax"
 _log = logging.getLogger("drakerelax")

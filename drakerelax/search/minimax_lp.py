@@ -11,6 +11,7 @@ from scipy.optimize import minimize
 
 from drakerelax.evaluation.costs import rms_joint_jerk
 from drakerelax.search.linear_model import CLEARANCE_BAND, peaks
+from drakerelax.search.proximal_lp import ProximalLP
 from drakerelax.search.warm_lp import WarmLP, linprog
 
 #: Keys of the LP's rows (WarmLP.start_from): a jerk row's is its signed sample index,
@@ -148,7 +149,6 @@ class EpigraphLP:
             if x is None:
                 self._lp = None
                 return None
-            self._basis = lp.basis()
             d, t = x[:-1], x[-1]
             linear = j0 + J @ d
             model_signed = np.concatenate([linear, -linear])
@@ -164,6 +164,10 @@ class EpigraphLP:
             order = np.argsort(-model_signed[missing])[: settings.rows_per_round]
             in_lp = add(missing[order])
             in_across = add_across(missing_across)
+        # The last round's basis only (HiGHS's, read into Python, ≈ 1.5 ms on case A's
+        # LPs): it starts the next linearisation's LP. A failed solve above keeps the
+        # basis of the last step that succeeded.
+        self._basis = lp.basis()
         self._lp = (model, A, b, lp, in_lp, in_across)
         # Only the rows near binding seed the next linearisation's LP, so it stays small.
         self.rows = in_lp[model_signed[in_lp] >= (1 - settings.active_fraction) * t]
@@ -184,7 +188,10 @@ class EpigraphLP:
         n = model.J.shape[1]
         cost = np.zeros(n + 1)
         cost[-1] = 1.0
-        lp = WarmLP(cost, bounds_lo, bounds_hi)
+        if self.settings.lp_solver == "highs":
+            lp = WarmLP(cost, bounds_lo, bounds_hi)
+        else:
+            lp = ProximalLP(cost, bounds_lo, bounds_hi, scale=np.max(np.abs(model.j0)))
         # A polygon side keeps its coefficients from step to step (its key); a limit
         # row's change with the linearisation.
         lp.add_rows(np.hstack([A, np.zeros((len(b), 1))]), b, keys=[row.tobytes() for row in A])

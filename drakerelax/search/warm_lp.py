@@ -29,7 +29,7 @@ from drakerelax.search.core import Stop, time_left
 ITERATION_LIMIT = 50_000
 
 
-def _time_limit():
+def solve_time_limit():
     """Seconds an LP solve may take now (inf without a budget); Stop when none is left."""
     left = time_left()
     if left is None:
@@ -43,7 +43,7 @@ def linprog(c, **kwargs):
     """``scipy.optimize.linprog`` (HiGHS) within the time left and
     :data:`ITERATION_LIMIT`; a solve stopped by the time budget raises :class:`Stop`."""
     options = dict(kwargs.pop("options", None) or {})
-    limit = _time_limit()
+    limit = solve_time_limit()
     if np.isfinite(limit):
         options["time_limit"] = limit
     options.setdefault("maxiter", ITERATION_LIMIT)
@@ -155,7 +155,7 @@ class WarmLP:
         Stop
             When the run's time budget ends before or during the solve.
         """
-        self._highs.setOptionValue("time_limit", float(_time_limit()))
+        self._highs.setOptionValue("time_limit", float(solve_time_limit()))
         self._highs.run()
         self.status = self._highs.getModelStatus()
         if self.status == HighsModelStatus.kTimeLimit:
