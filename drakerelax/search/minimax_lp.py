@@ -154,7 +154,11 @@ class EpigraphLP:
             model_signed = np.concatenate([linear, -linear])
             level = t * (1 + 1e-9) + 1e-12
             missing = peak_rows(model_signed, level)
-            model_across = np.concatenate([v + G @ d, -(v + G @ d)]) if across.size else across
+            if across.size:
+                linear_across = v + G @ d
+                model_across = np.concatenate([linear_across, -linear_across])
+            else:
+                model_across = across
             missing_across = np.setdiff1d(
                 worst(model_across, level, settings.rows_per_round), in_across
             )

@@ -93,10 +93,10 @@ class ProximalLP:
         """The last solve's active set: (the columns' states, {row key: state} of the
         keyed rows that are active), for :meth:`start_from` of another LP."""
         rows = self._sense[self.n :]
+        active = np.flatnonzero((rows != 0) & (rows != _EQUALITY))
+        keys = self.keys
         return self._sense[: self.n].copy(), {
-            key: int(state)
-            for key, state in zip(self.keys, rows)
-            if state and key is not None and state != _EQUALITY
+            keys[r]: int(rows[r]) for r in active.tolist() if keys[r] is not None
         }
 
     def start_from(self, basis):
