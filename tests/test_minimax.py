@@ -114,12 +114,15 @@ def test_via_points_inside_their_volumes_by_fk(small, small_minimax):
     assert best.feasibility.ok
 
 
-def test_evaluation_budget_is_kept(small):
+@pytest.mark.parametrize("budget", [60, 150, 250, 400])
+def test_evaluation_budget_is_kept(small, budget):
+    """Evaluations plus 8 per exact Jacobian (docs/methods.md) within max_evaluations,
+    also when a finite-difference recovery runs near the end of the budget."""
     evaluator = evaluator_of(small)
     start = evaluator.initial()
-    before = evaluator.evaluations
-    minimax(evaluator, start, MinimaxSettings(max_evaluations=60))
-    assert evaluator.evaluations - before <= 60
+    before = evaluator.evaluations + 8 * evaluator.jacobians
+    minimax(evaluator, start, MinimaxSettings(max_evaluations=budget))
+    assert evaluator.evaluations + 8 * evaluator.jacobians - before <= budget
 
 
 def test_law_optimised_jointly_stays_a_motion_law(small):

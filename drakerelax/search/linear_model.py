@@ -256,8 +256,8 @@ def finite_difference_model(search, base):
     columns, pending = {}, [k for k in range(space.n) if signs[k]]
     while pending:
         search.run.check_time()
-        used = evaluator.evaluations - search.first_evaluation
-        room = settings.max_evaluations - used
+        # The room left in minimax's unit (an exact Jacobian spent before counts as 8).
+        room = max(settings.max_evaluations - search.used(), 0)
         batch, rest = pending[:room], pending[room:]
         trials = {}
         path = []

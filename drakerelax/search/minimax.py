@@ -80,7 +80,6 @@ class _Minimax:
     def __init__(self, evaluator, run, settings, space, law):
         self.evaluator, self.run, self.settings = evaluator, run, settings
         self.space, self.law = space, law
-        self.first_evaluation = evaluator.evaluations
         self.first_budget = budget_spent(evaluator)
         nq = run.best.samples.qddd.shape[1]
         self.lp = EpigraphLP(settings, nq)
