@@ -18,8 +18,8 @@ from pydrake.math import RotationMatrix
 def cross3(a, b):
     """a × b of two 3-vectors: the same products and differences as ``np.cross`` (so the
     same bits), without its axis handling, which costs ~20 µs a call."""
-    a0, a1, a2 = (float(v) for v in a)
-    b0, b1, b2 = (float(v) for v in b)
+    a0, a1, a2 = a.tolist() if isinstance(a, np.ndarray) else (float(v) for v in a)
+    b0, b1, b2 = b.tolist() if isinstance(b, np.ndarray) else (float(v) for v in b)
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 

@@ -116,7 +116,9 @@ class TruncatedCone(ViaVolume):
         onto the plane ⟂ z (DESIGN.md's roll reference)."""
         x = self.x_hint - np.dot(self.x_hint, z) * z
         x = x / np.linalg.norm(x)
-        return np.column_stack([x, cross3(z, x), z])
+        R = np.empty((3, 3))  # the columns x, z × x, z (np.column_stack's bits, faster)
+        R[:, 0], R[:, 1], R[:, 2] = x, cross3(z, x), z
+        return R
 
     def pose(self, u):
         u = np.asarray(u, float)
