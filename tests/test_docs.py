@@ -210,6 +210,10 @@ BAD = {
         _set(["optimizer", "iterations"], 2.5),
         "optimizer.iterations",
     ),
+    "unknown LP solver": (
+        _set(["optimizer", "minimax"], {"lp_solver": "simplex"}),
+        "optimizer.minimax.lp_solver",
+    ),
 }
 
 
