@@ -24,7 +24,9 @@ import numpy as np
 from drakerelax.search.warm_lp import ITERATION_LIMIT, WarmLP, solve_time_limit
 
 #: The proximal weight relative to the objective's scale: the QP's optimum is within
-#: ≈ n / 2 × this (relative) of the LP's.
+#: ≈ n / 2 × this (relative) of the LP's. Chosen on case A from 1e-7, 1e-6 and 1e-5 (five
+#: runs with an input changed by 1e-9 ended within 0.43 %, 2.3 % and 0.26 %; at 1e-7 DAQP
+#: cycled more often, at 1e-6 case C stalled at 0.209): benchmarks/README.md, "The LP".
 PROXIMAL = 1e-5
 #: DAQP's infinity.
 _INF = 1e30
