@@ -116,6 +116,26 @@ def _clearance_tangents(evaluator, base, limits):
     return ClearanceTangents(evaluator.clearance, base.samples.q, flat)
 
 
+def _tangents(linear, space, law, via, dq, columns, rows, other, size):
+    """The jerk samples' Jacobian J (size, n) and the rows' R (rows + other, n), one
+    column per step variable (zero where frozen)."""
+    if columns:
+        jerk, out = linear.via_tangents(np.array(via), np.array(dq), rows, other)
+        if columns == list(range(space.n)):  # every column a path one, in order: as they are
+            return jerk.reshape(size, -1), out
+    J = np.zeros((size, space.n))
+    R = np.zeros((len(rows) + len(other), space.n))
+    if columns:
+        J[:, columns] = jerk.reshape(size, -1)
+        R[:, columns] = out
+    if space.n_law:
+        dlaw = node_law_tangents(law, linear.row_t) * space.spacing
+        jerk, out = linear.law_tangents(dlaw, rows, other)
+        J[:, space.n_path :] = jerk.reshape(space.n_law, -1).T
+        R[:, space.n_path :] = out.T
+    return J, R
+
+
 def analytic_model(
     evaluator, space, law, base, limit_fraction, across_fraction=None, keep_across=None
 ):
@@ -139,6 +159,15 @@ def analytic_model(
     clearance = _clearance_tangents(evaluator, base, limits)
     if clearance is not None:
         rows = np.vstack([rows, clearance.rows])  # the q tangents its rows are made of
+    # The law's values on the grid, as the evaluator sampled the base with (its cache).
+    cached = evaluator._law_cache
+    law_grid = None
+    if (
+        cached is not None
+        and cached[0] is base.trajectory.motion_law
+        and cached[1] is base.samples.t
+    ):
+        law_grid = cached[2]
     linear = PathLinearisation(
         evaluator.robot,
         base.q,
@@ -147,6 +176,7 @@ def analytic_model(
         evaluator.sample_rate_hz,
         evaluator.resolution,
         path=base.trajectory._path,
+        law_grid=law_grid,
     )
     frozen = np.zeros(space.n, bool)
     via, dq, columns = [], [], []
@@ -178,29 +208,7 @@ def analytic_model(
     break_rows_, break_values = break_rows(linear, level, keep_across)
     other = np.vstack([other, knot_rows_, break_rows_])
     across = np.concatenate([across, knot_values, break_values])
-    JT = np.zeros((space.n, j0.size))
-    R = np.zeros((space.n, len(rows) + len(other)))
-    if columns:
-        # Columns in order (a volume's coordinates are consecutive): written in place.
-        first_column, count = columns[0], len(columns)
-        contiguous = columns == list(range(first_column, first_column + count))
-        target = JT[first_column : first_column + count] if contiguous else None
-        shape = (count,) + base.samples.qddd.shape
-        jerk, out = linear.via_tangents(
-            np.array(via),
-            np.array(dq),
-            rows,
-            other,
-            None if target is None else target.reshape(shape),
-        )
-        if target is None:
-            JT[columns] = jerk.reshape(count, -1)
-        R[columns] = out
-    if space.n_law:
-        dlaw = node_law_tangents(law, linear.row_t) * space.spacing
-        jerk, out = linear.law_tangents(dlaw, rows, other)
-        JT[space.n_path :] = jerk.reshape(space.n_law, -1)
-        R[space.n_path :] = out
+    J, R = _tangents(linear, space, law, via, dq, columns, rows, other, j0.size)
     L, first = [], 0
     for kind, flat, _, _ in limits:
         if kind == "clearance":
@@ -208,15 +216,15 @@ def analytic_model(
             L.append(
                 np.zeros((0, space.n))
                 if clearance is None
-                else clearance.compose(R[:, first : first + count])
+                else clearance.compose(R[first : first + count].T)
             )
             first += count
             continue
-        L.append(R[:, first : first + flat.size].T.copy())
+        L.append(R[first : first + flat.size])
         first += flat.size
     evaluator.jacobians += 1
-    model = Model(limits, j0, l0, JT.T, L, None, frozen)
-    model.across = (across, R[:, first:].T.copy())
+    model = Model(limits, j0, l0, J, L, None, frozen)
+    model.across = (across, R[first:])
     # (sample, joint, shift) of each: its piece less the sample's own (±1; at a knot's
     # time -1 or 0).
     model.across_rows = np.column_stack(

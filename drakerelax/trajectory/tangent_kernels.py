@@ -82,179 +82,301 @@ def step_gradients(Jp, e, G, Gp):
 
 
 @njit(cache=True, error_model="numpy")
-def end_rows(x, s, m, dh, dm, r):
-    """Rows 0 and mk - 1 of the linearised slope system's right-hand side, r (mk, nq),
-    for the interval tangents dh (mk - 1,) and chord-slope tangents dm (mk - 1, nq)."""
+def end_rows(x, s, m, dh, r):
+    """Rows 0 and mk - 1 of the linearised slope system's right-hand side, r (mk, nq, K),
+    for the interval tangents dh (mk - 1, K) of K directions (the chord slopes' tangents
+    there are their x part, -m δh / h: the value part is :func:`knot_tangents`' Z)."""
     b = x.shape[0] - 1
+    nq, K = r.shape[1], r.shape[2]
     h0, h1 = x[1] - x[0], x[2] - x[1]
-    D0, dD0 = h0 + h1, dh[0] + dh[1]
+    D0 = h0 + h1
     g0, g1 = x[b - 1] - x[b - 2], x[b] - x[b - 1]  # h_{m-3}, h_{m-2}
-    De, dDe = g0 + g1, dh[b - 2] + dh[b - 1]
-    for j in range(r.shape[1]):
-        g = (h0 + 2 * D0) * h1 * m[0, j] + h0 * h0 * m[1, j]
-        dg = (
-            (dh[0] + 2 * dD0) * h1 * m[0, j]
-            + (h0 + 2 * D0) * (dh[1] * m[0, j] + h1 * dm[0, j])
-            + 2 * h0 * dh[0] * m[1, j]
-            + h0 * h0 * dm[1, j]
-        )
-        r[0, j] = -dh[1] * s[0, j] - dD0 * s[1, j] + dg / D0 - g * dD0 / (D0 * D0)
-        g = g1 * g1 * m[b - 2, j] + (2 * De + g1) * g0 * m[b - 1, j]
-        dg = (
-            2 * g1 * dh[b - 1] * m[b - 2, j]
-            + g1 * g1 * dm[b - 2, j]
-            + (2 * dDe + dh[b - 1]) * g0 * m[b - 1, j]
-            + (2 * De + g1) * (dh[b - 2] * m[b - 1, j] + g0 * dm[b - 1, j])
-        )
-        r[b, j] = -dDe * s[b - 1, j] - dh[b - 2] * s[b, j] + dg / De - g * dDe / (De * De)
+    De = g0 + g1
+    for j in range(nq):
+        for k in range(K):
+            dh0, dh1, dhe0, dhe1 = dh[0, k], dh[1, k], dh[b - 2, k], dh[b - 1, k]
+            dD0, dDe = dh0 + dh1, dhe0 + dhe1
+            dm0 = -m[0, j] * dh0 / (x[1] - x[0])
+            dm1 = -m[1, j] * dh1 / (x[2] - x[1])
+            dme0 = -m[b - 2, j] * dhe0 / (x[b - 1] - x[b - 2])
+            dme1 = -m[b - 1, j] * dhe1 / (x[b] - x[b - 1])
+            g = (h0 + 2 * D0) * h1 * m[0, j] + h0 * h0 * m[1, j]
+            dg = (
+                (dh0 + 2 * dD0) * h1 * m[0, j]
+                + (h0 + 2 * D0) * (dh1 * m[0, j] + h1 * dm0)
+                + 2 * h0 * dh0 * m[1, j]
+                + h0 * h0 * dm1
+            )
+            r[0, j, k] = -dh1 * s[0, j] - dD0 * s[1, j] + dg / D0 - g * dD0 / (D0 * D0)
+            g = g1 * g1 * m[b - 2, j] + (2 * De + g1) * g0 * m[b - 1, j]
+            dg = (
+                2 * g1 * dhe1 * m[b - 2, j]
+                + g1 * g1 * dme0
+                + (2 * dDe + dhe1) * g0 * m[b - 1, j]
+                + (2 * De + g1) * (dhe0 * m[b - 1, j] + g0 * dme1)
+            )
+            r[b, j, k] = -dDe * s[b - 1, j] - dhe0 * s[b, j] + dg / De - g * dDe / (De * De)
 
 
 @njit(cache=True, error_model="numpy")
-def column_tangents(
-    W,
-    via,
-    dq,
-    G,
-    Gp,
-    sigma,
-    length,
-    knots,
-    x,
-    s,
-    m,
-    c,
-    PQ,
-    Z,
-    factors,
-    piece,
-    K5,
-    law,
-    rows,
-    rows_h,
-    rows_dt,
-    jerk,
-    out,
-):
-    """The tangents of the samples along K directions of the via configurations.
+def knot_tangents(M, via, dqT, G, Gp, sigma, length, knots, x, s, m, PQ, ZT, factors, dx, dw, ds):
+    """The re-spline's tangents along K directions of the via configurations, direction k
+    moving via configuration ``via[k]`` by ``dqT[:, k]`` (nq,).
 
     Everything is linear in the direction, and the dense joint tangents of a direction
-    that moves via-point i by dq are W[i] ⊗ dq (the dense layout's column), so what does
-    not depend on dq is precomputed per base path (:class:`tangents.PathLinearisation`):
+    that moves via-point i by dq are M[:, i] ⊗ dq (the dense layout's column), so what
+    does not depend on dq is precomputed per base path (:class:`tangents.PathLinearisation`).
+    The directions are the innermost axis of every array here, so each loop below runs
+    over all K at once (contiguous, vectorised).
 
-    W : ndarray, shape (n, D)
-        The dense layout, transposed.
+    M : ndarray, shape (D, n)
+        The dense layout.
     G, Gp : ndarray, shape (D - 1, nq)
         Jpᵀ e of each dense step's end and start point: the step's length tangent is
-        W[i, d] G[d-1]·dq - W[i, d-1] Gp[d-1]·dq.
-    knots, x, s, m, c
-        The re-spline: knot indices (mk,), knots, slopes (mk, nq), chord slopes and
-        coefficients (4, mk - 1, nq).
+        M[d, i] G[d-1]·dq - M[d-1, i] Gp[d-1]·dq.
+    knots, x, s, m
+        The re-spline: knot indices (mk,), knots, slopes (mk, nq) and chord slopes.
     PQ : ndarray, shape (2, mk, nq)
         The interior right-hand side's coefficients on the interval tangents δh[a-1]
         and δh[a] (the part through the knot shifts).
-    Z : ndarray, shape (n, mk)
+    ZT : ndarray, shape (mk, n)
         The slope tangents of via-point i's value part per unit dq (one solve per
         via-point, shared by its joints and columns).
     factors : tuple
         :func:`factor`'s arrays (d, du, du2, fact, swap).
-    piece : ndarray, shape (N,)
-    K5 : ndarray, shape (5, N, nq)
-        Each jerk tangent's coefficients on δs[a], δs[a+1], (W[i, a+1] - W[i, a]) dq,
-        δx[a] and δx[a+1] of its piece a.
-    law : tuple of ndarray (N,)
-        ṡ, ṡ², ṡ³, s̈, s⃛ on the grid, for ``rows``.
-    rows : ndarray of int, shape (R, 4)
-        Extra rows (sample, joint, order 0/1/2/3 for q, q̇, q̈, q⃛, piece) whose tangents
-        go in ``out``, each on the piece given (the sample's own, or a neighbour's);
-        ``rows_h`` (R,) the sample's offset on that piece. Order 4 (5) is the jerk at
-        the time of the knot that starts (ends) the piece, the time moving with the knot:
-        the fixed-time jerk's tangent plus ``rows_dt`` (R,) times the knot's shift δx
-        (rows_dt = q⁗ / ṡ there: the time moves by δx / ṡ).
-    jerk : ndarray, shape (K, N, nq)
-        Filled with the jerk tangents.
-    out : ndarray, shape (K, R)
-        Filled with the extra rows' tangents.
+    dx : ndarray, shape (mk, K)
+        Filled with the knot shifts δx.
+    dw : ndarray, shape (mk - 1, K)
+        Filled with M[knots[a+1], i] - M[knots[a], i]: a piece's chord value tangent per dq.
+    ds : ndarray, shape (mk, nq, K)
+        Filled with the slope tangents δs.
     """
     D, nq = G.shape[0] + 1, G.shape[1]
-    mk = x.shape[0]
-    sd, sd2, sd3, sdd, sddd = law
+    mk, K = x.shape[0], via.shape[0]
     d_, du, du2, fact, swap = factors
-    darc = np.empty(D)
-    dx = np.empty(mk)
-    dh = np.empty(mk - 1)
-    dm = np.empty((mk - 1, nq))
-    ds = np.empty((mk, nq))
-    dw = np.empty(mk)
+    # The via-points' columns of M, contiguous over the directions.
+    Mv = np.empty((D, K))
+    for d in range(D):
+        for k in range(K):
+            Mv[d, k] = M[d, via[k]]
+    # The arc length's tangent by a cumulative sum of the steps', kept at the knots.
+    darc = np.zeros(K)
+    a_end, a_start = np.empty(K), np.empty(K)
+    a = 0
+    if knots[0] == 0:
+        dx[0, :] = 0.0
+        a = 1
+    for d in range(1, D):
+        a_end[:] = 0.0
+        a_start[:] = 0.0
+        for j in range(nq):
+            g, gp = G[d - 1, j], Gp[d - 1, j]
+            for k in range(K):
+                a_end[k] += g * dqT[j, k]
+                a_start[k] += gp * dqT[j, k]
+        for k in range(K):
+            darc[k] = darc[k] + Mv[d, k] * a_end[k] - Mv[d - 1, k] * a_start[k]
+        if a < mk and knots[a] == d:
+            dx[a, :] = darc
+            a += 1
+    for a in range(mk):
+        i = knots[a]
+        for k in range(K):
+            dx[a, k] = (dx[a, k] - sigma[i] * darc[k]) / length
+    dh = np.empty((mk - 1, K))
+    for a in range(mk - 1):
+        for k in range(K):
+            dw[a, k] = Mv[knots[a + 1], k] - Mv[knots[a], k]
+            dh[a, k] = dx[a + 1, k] - dx[a, k]
+    # The linearised not-a-knot system, solved for all directions at once (as
+    # :func:`solve`): its interior right-hand side built row by row as the elimination
+    # reaches it.
+    end_rows(x, s, m, dh, ds)
+    r = ds.reshape(mk, nq * K)
+    for i in range(mk - 1):
+        if i + 1 < mk - 1:
+            for j in range(nq):
+                p, q = PQ[0, i + 1, j], PQ[1, i + 1, j]
+                for k in range(K):
+                    ds[i + 1, j, k] = p * dh[i, k] + q * dh[i + 1, k]
+        _eliminate(i, swap[i], fact[i], r)
+    # The back substitution, and each row's value part (Z ⊗ dq) once the rows above
+    # no longer read it.
+    Zv = np.empty(K)
+    for i in range(mk - 1, -1, -1):
+        pivot = 1.0 / d_[i]  # (a product vectorises, a quotient here did not)
+        if i == mk - 1:
+            for jk in range(nq * K):
+                r[i, jk] = r[i, jk] * pivot
+        elif i == mk - 2:
+            for jk in range(nq * K):
+                r[i, jk] = (r[i, jk] - du[i] * r[i + 1, jk]) * pivot
+        else:
+            for jk in range(nq * K):
+                r[i, jk] = (r[i, jk] - du[i] * r[i + 1, jk] - du2[i] * r[i + 2, jk]) * pivot
+        if i + 2 < mk:
+            _add_values(i + 2, ZT, via, dqT, ds, Zv)
+    _add_values(1, ZT, via, dqT, ds, Zv)
+    _add_values(0, ZT, via, dqT, ds, Zv)
+
+
+@njit(cache=True, error_model="numpy")
+def _add_values(a, ZT, via, dqT, ds, Zv):
+    """ds[a] += Z[via, a] ⊗ dq: a knot's slope tangents' value part."""
     for k in range(via.shape[0]):
-        i_via = via[k]
-        darc[0] = 0.0
-        for d in range(1, D):
-            a_end, a_start = 0.0, 0.0
-            for j in range(nq):
-                a_end += G[d - 1, j] * dq[k, j]
-                a_start += Gp[d - 1, j] * dq[k, j]
-            darc[d] = darc[d - 1] + W[i_via, d] * a_end - W[i_via, d - 1] * a_start
-        dlength = darc[D - 1]
-        for a in range(mk):
-            i = knots[a]
-            dx[a] = (darc[i] - sigma[i] * dlength) / length
-        for a in range(mk - 1):
-            dh[a] = dx[a + 1] - dx[a]
-            dw[a] = W[i_via, knots[a + 1]] - W[i_via, knots[a]]
-        for a in (0, 1, mk - 3, mk - 2):  # the x part of the chord slopes, for the ends
-            for j in range(nq):
-                dm[a, j] = -m[a, j] * dh[a] / (x[a + 1] - x[a])
-        for a in range(1, mk - 1):
-            for j in range(nq):
-                ds[a, j] = PQ[0, a, j] * dh[a - 1] + PQ[1, a, j] * dh[a]
-        end_rows(x, s, m, dh, dm, ds)
-        solve(d_, du, du2, fact, swap, ds)
-        for a in range(mk):
-            z = Z[i_via, a]
-            for j in range(nq):
-                ds[a, j] += z * dq[k, j]
-        for n in range(piece.shape[0]):
-            a = piece[n]
-            x0, x1, w = dx[a], dx[a + 1], dw[a]
-            for j in range(nq):
-                jerk[k, n, j] = (
-                    K5[0, n, j] * ds[a, j]
-                    + K5[1, n, j] * ds[a + 1, j]
-                    + K5[2, n, j] * (w * dq[k, j])
-                    + K5[3, n, j] * x0
-                    + K5[4, n, j] * x1
+        Zv[k] = ZT[a, via[k]]
+    for j in range(ds.shape[1]):
+        for k in range(via.shape[0]):
+            ds[a, j, k] += Zv[k] * dqT[j, k]
+
+
+@njit(cache=True, error_model="numpy")
+def sample_tangents(M, via, dqT, knots, dx, dw, ds, piece, K5, rows, C, jerk, out):
+    """The samples' tangents along K directions from :func:`knot_tangents`' dx, dw, ds.
+
+    piece : ndarray, shape (N,)
+    K5 : ndarray, shape (5, N, nq)
+        Each jerk tangent's coefficients on δs[a], δs[a+1], (M[knots[a+1], i] -
+        M[knots[a], i]) dq, δx[a] and δx[a+1] of its piece a.
+    rows : ndarray of int, shape (R, 4)
+        Extra rows (sample, joint, order, piece) whose tangents go in ``out``.
+    C : ndarray, shape (R, 6)
+        Their coefficients (:func:`row_coefficients`).
+    jerk : ndarray, shape (N, nq, K)
+        Filled with the jerk tangents.
+    out : ndarray, shape (R, K)
+        Filled with the extra rows' tangents.
+    """
+    nq, K = ds.shape[1], ds.shape[2]
+    for n in range(piece.shape[0]):
+        a = piece[n]
+        for j in range(nq):
+            k0, k1, k2, k3, k4 = K5[0, n, j], K5[1, n, j], K5[2, n, j], K5[3, n, j], K5[4, n, j]
+            for k in range(K):
+                jerk[n, j, k] = (
+                    k0 * ds[a, j, k]
+                    + k1 * ds[a + 1, j, k]
+                    + k2 * (dw[a, k] * dqT[j, k])
+                    + k3 * dx[a, k]
+                    + k4 * dx[a + 1, k]
                 )
-        for r in range(rows.shape[0]):
-            n, j, order, a = rows[r, 0], rows[r, 1], rows[r, 2], rows[r, 3]
-            hn = rows_h[r]
-            dhn = -dx[a]
-            hh = x[a + 1] - x[a]
-            inv = 1.0 / hh
-            c3, c2, c1 = c[0, a, j], c[1, a, j], c[2, a, j]
-            dmj = (dw[a] * dq[k, j] - m[a, j] * dh[a]) * inv
-            t = c3 * hh
-            dt = (ds[a, j] + ds[a + 1, j] - 2 * dmj - t * dh[a]) * inv
-            e3 = (dt - c3 * dh[a]) * inv
-            e2 = (dmj - ds[a, j] - (m[a, j] - s[a, j]) * inv * dh[a]) * inv - dt
-            e1 = ds[a, j]
-            Q1 = (3.0 * c3 * hn + 2.0 * c2) * hn + c1
-            Q2 = 6.0 * c3 * hn + 2.0 * c2
-            dQ1 = (3.0 * e3 * hn + 2.0 * e2) * hn + e1 + Q2 * dhn
+    # The rows by piece (their knots' tangents then come from the cache).
+    _, order = _by_piece(rows[:, 3], dx.shape[0] - 1)
+    Mv = np.empty(K)
+    for e in order:
+        j, a = rows[e, 1], rows[e, 3]
+        c0, c1, c2, c3, c4, c5 = C[e, 0], C[e, 1], C[e, 2], C[e, 3], C[e, 4], C[e, 5]
+        for k in range(K):
+            out[e, k] = (
+                c0 * ds[a, j, k]
+                + c1 * ds[a + 1, j, k]
+                + c2 * (dw[a, k] * dqT[j, k])
+                + c3 * dx[a, k]
+                + c4 * dx[a + 1, k]
+            )
+        if c5 != 0.0:  # a q row: the knot's own value tangent
+            for k in range(K):
+                Mv[k] = M[knots[a], via[k]]
+            for k in range(K):
+                out[e, k] += c5 * (Mv[k] * dqT[j, k])
+
+
+@njit(cache=True, error_model="numpy")
+def _by_piece(piece, count):
+    """Indices sorted by ``piece`` (values in [0, count)) and where each piece's start:
+    (start (count + 1,), order)."""
+    start = np.zeros(count + 1, np.int64)
+    for p in piece:
+        start[p + 1] += 1
+    for p in range(count):
+        start[p + 1] += start[p]
+    fill = start[:-1].copy()
+    order = np.empty(piece.shape[0], np.int64)
+    for e in range(piece.shape[0]):
+        order[fill[piece[e]]] = e
+        fill[piece[e]] += 1
+    return start, order
+
+
+@njit(cache=True, error_model="numpy")
+def _eliminate(i, swapped, f, r):
+    """Step i of :func:`solve`'s forward elimination on the rows r (m, width)."""
+    if swapped:
+        for j in range(r.shape[1]):
+            temp = r[i, j]
+            r[i, j] = r[i + 1, j]
+            r[i + 1, j] = temp - f * r[i + 1, j]
+    else:
+        for j in range(r.shape[1]):
+            r[i + 1, j] = r[i + 1, j] - f * r[i, j]
+
+
+@njit(cache=True, error_model="numpy")
+def row_coefficients(x, s, m, c, rows, rows_h, rows_dt, law, C):
+    """Each extra row's tangent as a linear function of δs[a, j], δs[a+1, j],
+    (M[knots[a+1], i] - M[knots[a], i]) dq_j, δx[a], δx[a+1] and M[knots[a], i] dq_j of
+    its piece a: the six coefficients, C (R, 6), the chain below taken on unit inputs.
+
+    rows : ndarray of int, shape (R, 4)
+        (sample, joint, order 0/1/2/3 for q, q̇, q̈, q⃛, piece), each on the piece given
+        (the sample's own, or a neighbour's); ``rows_h`` (R,) the sample's offset on
+        that piece. Order 4 (5) is the jerk at the time of the knot that starts (ends)
+        the piece, the time moving with the knot: the fixed-time jerk's tangent plus
+        ``rows_dt`` (R,) times the knot's shift δx (rows_dt = q⁗ / ṡ there: the time
+        moves by δx / ṡ).
+    law : tuple of ndarray
+        ṡ, ṡ², ṡ³, s̈, s⃛ at the rows' times (indexed by their sample).
+    """
+    sd, sd2, sd3, sdd, sddd = law
+    for r in range(rows.shape[0]):
+        n, j, order, a = rows[r, 0], rows[r, 1], rows[r, 2], rows[r, 3]
+        hn = rows_h[r]
+        hh = x[a + 1] - x[a]
+        inv = 1.0 / hh
+        c3, c2, c1 = c[0, a, j], c[1, a, j], c[2, a, j]
+        ma, sa = m[a, j], s[a, j]
+        Q1 = (3.0 * c3 * hn + 2.0 * c2) * hn + c1
+        Q2 = 6.0 * c3 * hn + 2.0 * c2
+        for u in range(6):
+            ds0 = 1.0 if u == 0 else 0.0
+            ds1 = 1.0 if u == 1 else 0.0
+            w = 1.0 if u == 2 else 0.0
+            x0 = 1.0 if u == 3 else 0.0
+            x1 = 1.0 if u == 4 else 0.0
+            e0 = 1.0 if u == 5 else 0.0
+            dhn, dha = -x0, x1 - x0
+            dmj = (w - ma * dha) * inv
+            dt = (ds0 + ds1 - 2 * dmj - c3 * hh * dha) * inv
+            e3 = (dt - c3 * dha) * inv
+            e2 = (dmj - ds0 - (ma - sa) * inv * dha) * inv - dt
+            dQ1 = (3.0 * e3 * hn + 2.0 * e2) * hn + ds0 + Q2 * dhn
             dQ2 = 6.0 * e3 * hn + 2.0 * e2 + 6.0 * c3 * dhn
             if order >= 4:  # at a moving knot: the fixed-time jerk, then the time shift
-                knot = a if order == 4 else a + 1
-                out[k, r] = (
-                    6.0 * e3 * sd3[n]
-                    + 3.0 * dQ2 * sd[n] * sdd[n]
-                    + dQ1 * sddd[n]
-                    + rows_dt[r] * dx[knot]
-                )
+                value = 6.0 * e3 * sd3[n] + 3.0 * dQ2 * sd[n] * sdd[n] + dQ1 * sddd[n]
+                value += rows_dt[r] * (x0 if order == 4 else x1)
             elif order == 0:
-                e0 = W[i_via, knots[a]] * dq[k, j]
-                out[k, r] = ((e3 * hn + e2) * hn + e1) * hn + e0 + Q1 * dhn
+                value = ((e3 * hn + e2) * hn + ds0) * hn + e0 + Q1 * dhn
             elif order == 1:
-                out[k, r] = dQ1 * sd[n]
+                value = dQ1 * sd[n]
             elif order == 2:
-                out[k, r] = dQ2 * sd2[n] + dQ1 * sdd[n]
+                value = dQ2 * sd2[n] + dQ1 * sdd[n]
             else:
-                out[k, r] = 6.0 * e3 * sd3[n] + 3.0 * dQ2 * sd[n] * sdd[n] + dQ1 * sddd[n]
+                value = 6.0 * e3 * sd3[n] + 3.0 * dQ2 * sd[n] * sdd[n] + dQ1 * sddd[n]
+            C[r, u] = value
+
+
+@njit(cache=True, error_model="numpy")
+def neighbour_jerk(c, x, sigma, piece, shift, sd, sd3, sdd, sddd, out):
+    """The jerk of every sample on the piece ``shift`` (±1) from its own, out (N, nq)
+    (0 where there is none): 6 c₃ ṡ³ + 3 Q̃″ ṡ s̈ + Q̃′ s⃛ at the sample's offset there."""
+    for n in range(piece.shape[0]):
+        p = piece[n] + shift
+        if p < 0 or p > x.shape[0] - 2:
+            out[n, :] = 0.0
+            continue
+        h = sigma[n] - x[p]
+        for j in range(out.shape[1]):
+            c3, c2, c1 = c[0, p, j], c[1, p, j], c[2, p, j]
+            Q1 = (3 * c3 * h + 2 * c2) * h + c1
+            Q2 = 6 * c3 * h + 2 * c2
+            out[n, j] = 6 * c3 * sd3[n] + 3 * Q2 * (sd[n] * sdd[n]) + Q1 * sddd[n]

@@ -5,7 +5,7 @@ the motion law, in forward mode.
 Once per base path (:class:`PathLinearisation`): the dense joint samples and the tool
 point's positional Jacobian there (robot/chain_kernel.py), the unit vectors of the
 dense steps, the re-spline's knots, slopes and coefficients, and the factorisation of
-its not-a-knot slope system. Per direction (:func:`tangent_kernels.column_tangents`):
+its not-a-knot slope system. Along all directions at once (:mod:`tangent_kernels`):
 the knot shift by a cumulative sum of the step tangents, the linearised re-spline
 solved with that one factorisation, and the chain rule at the samples.
 
@@ -67,9 +67,21 @@ class PathLinearisation:
     path : PPoly, optional
         The path's re-spline as the builder made it (its knots and coefficients are then
         taken instead of recomputed).
+    law_grid : tuple of ndarray, optional
+        ``law_values(motion_law, t)`` when already known (the evaluator keeps them).
     """
 
-    def __init__(self, robot, via_q, motion_law, t, sample_rate_hz, resolution=None, path=None):
+    def __init__(
+        self,
+        robot,
+        via_q,
+        motion_law,
+        t,
+        sample_rate_hz,
+        resolution=None,
+        path=None,
+        law_grid=None,
+    ):
         from drakerelax.trajectory import kernels
 
         resolution = resolution or Resolution()
@@ -120,13 +132,12 @@ class PathLinearisation:
         if not tangent_kernels.factor(x, *self.factors):
             raise DrakeRelaxError("path: the re-spline's system is singular")
         self._prepare_columns()
-        self.set_law(motion_law, t)
+        self.set_law(motion_law, t, law_grid)
 
     def _prepare_columns(self):
         """What the column kernel needs that no direction changes (see its docstring)."""
         from drakerelax.trajectory import tangent_kernels
 
-        self.W = np.ascontiguousarray(self.M.T)
         self.G = np.empty((self.e.shape[0], self.Jp.shape[2]))
         self.Gp = np.empty_like(self.G)
         tangent_kernels.step_gradients(self.Jp, self.e, self.G, self.Gp)
@@ -140,7 +151,7 @@ class PathLinearisation:
         PQ[1, 1:-1] = beta - 3 * h0 * m[1:] / h1
         self.PQ = PQ
         # The value part: per via-point, its dense weights' chord slopes, solved once.
-        dw = np.diff(self.W[:, self.knots], axis=1) / h  # (n, mk - 1): δm per unit dq
+        dw = np.diff(self.M[self.knots].T, axis=1) / h  # (n, mk - 1): δm per unit dq
         rho = np.zeros((x.size, dw.shape[0]))
         rho[1:-1] = 3 * (h1 * dw[:, :-1].T + h0 * dw[:, 1:].T)
         g0, g1, D0 = h[0], h[1], h[0] + h[1]
@@ -150,7 +161,7 @@ class PathLinearisation:
         rho[-1] = (e1 * e1 * dw[:, -2] + (2 * De + e1) * e0 * dw[:, -1]) / De
         rho = np.ascontiguousarray(rho)
         tangent_kernels.solve(*self.factors, rho)
-        self.Z = np.ascontiguousarray(rho.T)
+        self.ZT = rho
 
     def _prepare_samples(self):
         """Each jerk tangent's five coefficients (the column kernel's K5)."""
@@ -172,12 +183,12 @@ class PathLinearisation:
         K5[4] = K_delta
         self.K5 = K5
 
-    def set_law(self, motion_law, t):
-        """The samples' pieces and the law's values on the grid ``t``, at the knots'
-        times and beside the law's breaks (``row_t``: the grid, the knots, the breaks;
-        rows may stand at any)."""
+    def set_law(self, motion_law, t, law_grid=None):
+        """The samples' pieces and the law's values on the grid ``t`` (``law_grid`` when
+        known), at the knots' times and beside the law's breaks (``row_t``: the grid,
+        the knots, the breaks; rows may stand at any)."""
         self.t = t
-        self.law = law_values(motion_law, t)  # s, ṡ, ṡ², ṡ³, s̈, s⃛
+        self.law = law_grid or law_values(motion_law, t)  # s, ṡ, ṡ², ṡ³, s̈, s⃛
         self.knot_t = knot_times(motion_law, self.x)
         self.break_t = break_times(motion_law)
         self.row_t = np.concatenate([t, self.knot_t, self.break_t])
@@ -190,22 +201,20 @@ class PathLinearisation:
         self.h = sigma[: t.size] - self.x[self.piece]
         self._prepare_samples()
 
-    def via_tangents(self, via, dq, rows, other=None, jerk=None):
-        """Jerk tangents (K, N, nq) and the tangents of ``rows`` (K, R) along K directions,
-        direction k moving via configuration ``via[k]`` by ``dq[k]`` (nq,).
+    def via_tangents(self, via, dq, rows, other=None):
+        """Jerk tangents (N, nq, K) and the tangents of ``rows`` (R, K) along K directions,
+        direction k moving via configuration ``via[k]`` by ``dq[k]`` (nq,): the
+        directions last, as the LP takes them (a row of the Jacobian per sample).
 
         ``rows`` (R, 3) holds (sample, joint, order) with order 0, 1, 2 for q, q̇, q̈;
         ``other`` (E, 4) rows on another piece (:meth:`across_knots`; ``knot_rows`` and
         ``break_rows`` of trajectory/knot_ends.py), after them; a row's sample indexes
-        ``row_t`` (past the grid: a knot's time, or a break's side).
-        ``jerk``: where to write the jerk tangents, (K, N, nq)."""
+        ``row_t`` (past the grid: a knot's time, or a break's side)."""
         from drakerelax.trajectory import tangent_kernels
 
         via = np.ascontiguousarray(via, np.int64)
-        dq = np.ascontiguousarray(dq, float)
+        dqT = np.ascontiguousarray(np.reshape(dq, (via.size, -1)).T, float)
         K, N, nq = via.size, self.t.size, self.y.shape[1]
-        if jerk is None:
-            jerk = np.empty((K, N, nq))
         rows = np.reshape(np.asarray(rows, np.int64), (-1, 3))
         rows = np.column_stack([rows, self.piece[rows[:, 0]]])
         if other is not None:
@@ -213,11 +222,16 @@ class PathLinearisation:
         rows = np.ascontiguousarray(rows, np.int64)
         rows_h = np.clip(self.row_law[0][rows[:, 0]], 0.0, 1.0) - self.x[rows[:, 3]]
         rows_dt = self._knot_time_factors(rows, rows_h)
-        out = np.empty((K, len(rows)))
-        tangent_kernels.column_tangents(
-            self.W,
+        C = np.empty((len(rows), 6))
+        tangent_kernels.row_coefficients(
+            self.x, self.s, self.m, self.c, rows, rows_h, rows_dt, self.row_law[1:], C
+        )
+        mk = self.x.size
+        dx, dw, ds = np.empty((mk, K)), np.empty((mk - 1, K)), np.empty((mk, nq, K))
+        tangent_kernels.knot_tangents(
+            self.M,
             via,
-            dq,
+            dqT,
             self.G,
             self.Gp,
             self.sigma,
@@ -226,18 +240,16 @@ class PathLinearisation:
             self.x,
             self.s,
             self.m,
-            self.c,
             self.PQ,
-            self.Z,
+            self.ZT,
             self.factors,
-            self.piece,
-            self.K5,
-            self.row_law[1:],
-            rows,
-            rows_h,
-            rows_dt,
-            jerk,
-            out,
+            dx,
+            dw,
+            ds,
+        )
+        jerk, out = np.empty((N, nq, K)), np.empty((len(rows), K))
+        tangent_kernels.sample_tangents(
+            self.M, via, dqT, self.knots, dx, dw, ds, self.piece, self.K5, rows, C, jerk, out
         )
         return jerk, out
 
@@ -270,18 +282,21 @@ class PathLinearisation:
         where the joint spline's own does, and where the law is slow near the ends), so
         a sample takes the next piece's jerk as a knot moves past it, and the exact
         derivative is that of its own piece only; the LP bounds the neighbours' too."""
+        from drakerelax.trajectory import tangent_kernels
+
         _, sd, _, sd3, sdd, sddd = self.law
         sigma = np.clip(self.law[0], 0.0, 1.0)
         rows, values = [], []
+        every = np.empty((sigma.size, self.c.shape[2]))
         for shift in (-1, 1):
             p = self.piece + shift
             ok = (p >= 0) & (p <= self.x.size - 2)
             n = np.flatnonzero(ok)
             p = p[ok]
-            h = (sigma[n] - self.x[p])[:, None]
-            c3, c2, c1 = self.c[0][p], self.c[1][p], self.c[2][p]
-            Q1, Q2 = (3 * c3 * h + 2 * c2) * h + c1, 6 * c3 * h + 2 * c2
-            jerk = 6 * c3 * sd3[n, None] + 3 * Q2 * (sd[n] * sdd[n])[:, None] + Q1 * sddd[n, None]
+            tangent_kernels.neighbour_jerk(
+                self.c, self.x, sigma, self.piece, shift, sd, sd3, sdd, sddd, every
+            )
+            jerk = every[n]
             selected = np.abs(jerk) >= level
             if keep is not None and len(keep):
                 ks, kj, kshift = np.asarray(keep, np.int64).T
