@@ -42,6 +42,27 @@ def knot_times(motion_law, x):
     return times
 
 
+def knot_law(motion_law, x):
+    """(:func:`knot_times` of the knots ``x``, the law's s, ṡ, s̈, s⃛ there), read-only;
+    the last few paths' kept on the law (by the knot array itself): the acceptance test's
+    :func:`max_jerk_off_grid` and the Jacobian at the same path both ask."""
+    kept = motion_law.__dict__.setdefault("_knot_law", [])
+    for known, value in kept:
+        if known is x:
+            return value
+    times = knot_times(motion_law, x)
+    value = (times, tuple(np.ascontiguousarray(v, float) for v in motion_law.evaluate(times)))
+    for array in (value[0],) + value[1]:
+        array.flags.writeable = False
+    kept.insert(0, (x, value))
+    del kept[_KEPT:]
+    return value
+
+
+#: Paths whose knot times :func:`knot_law` keeps per law.
+_KEPT = 4
+
+
 def piece_jerk(c3, c2, c1, h, sd, sd3, sdd, sddd):
     """q⃛ on a re-spline piece of coefficients c₃, c₂, c₁ at offset h from its knot,
     under the law's ṡ, ṡ³, s̈, s⃛ there: 6 c₃ ṡ³ + 3 Q̃″ ṡ s̈ + Q̃′ s⃛ (broadcast)."""
@@ -66,6 +87,22 @@ def side_jerk(c, x, sigma, sd, sd3, sdd, sddd):
     return out
 
 
+def knot_sides(motion_law, x, c):
+    """:func:`side_jerk` of the re-spline (knots ``x``, coefficients ``c``) under
+    ``motion_law``, kept as :func:`knot_law` keeps the knot times (read-only)."""
+    kept = motion_law.__dict__.setdefault("_knot_sides", [])
+    for known_x, known_c, value in kept:
+        if known_x is x and known_c is c:
+            return value
+    _, law = knot_law(motion_law, x)
+    s, sd, sdd, sddd = (v[:, None] for v in law)
+    value = side_jerk(c, x, np.clip(s, 0.0, 1.0), sd, sd**3, sdd, sddd)
+    value.flags.writeable = False
+    kept.insert(0, (x, c, value))
+    del kept[_KEPT:]
+    return value
+
+
 def knot_end_jerk(trajectory):
     """The jerk at every knot's time on the piece before it and the piece after it,
     (2, m, nq): [0] the left piece's (NaN at the first knot), [1] the right's (NaN at
@@ -73,9 +110,7 @@ def knot_end_jerk(trajectory):
     path = trajectory._path
     x, c = path.x, path.c
     m, nq = x.size, c.shape[2]
-    t = knot_times(trajectory.motion_law, x)
-    s, sd, sdd, sddd = (v[:, None] for v in trajectory.motion_law.evaluate(t))
-    jerk = side_jerk(c, x, np.clip(s, 0.0, 1.0), sd, sd**3, sdd, sddd)
+    jerk = knot_sides(trajectory.motion_law, x, c)
     out = np.full((2, m, nq), np.nan)
     for side, _, knots in SIDES:
         out[side, knots] = jerk[side]
@@ -136,9 +171,7 @@ def knot_rows(linear, level, keep=None):
     past the grid. (rows (E, 4) for ``via_tangents``, values (E,)); a row's sample is
     the grid's size plus the knot's index, its order 4 (the piece's start) or 5 (end)."""
     N, m = linear.t.size, linear.x.size
-    _, sd, _, sd3, sdd, sddd = (v[N : N + m, None] for v in linear.row_law)
-    sigma = np.clip(linear.row_law[0][N : N + m], 0.0, 1.0)[:, None]
-    sides = side_jerk(linear.c, linear.x, sigma, sd, sd3, sdd, sddd)
+    sides = knot_sides(linear.motion_law, linear.x, linear.c)
     rows, values = [], []
     for side, shift, _ in SIDES:
         jerk = sides[side]  # by piece a: at knot a + 1 (left side), a (right)
@@ -168,23 +201,19 @@ def break_rows(linear, level, keep=None, reach=2):
     n = first + np.arange(linear.break_t.size)
     _, sd, _, sd3, sdd, sddd = (v[n, None] for v in linear.row_law)
     sigma = np.clip(linear.row_law[0][n], 0.0, 1.0)[:, None]
+    # Every shift at once, (shift, break side, joint) in that order.
+    p = linear.break_piece[None, :] + np.arange(-reach, reach + 1)[:, None]
+    ok = (p >= 0) & (p <= linear.x.size - 2)
+    p = np.clip(p, 0, linear.x.size - 2)
+    h = sigma[None] - linear.x[p][..., None]
+    c3, c2, c1 = linear.c[0][p], linear.c[1][p], linear.c[2][p]
+    jerk = piece_jerk(c3, c2, c1, h, sd, sd3, sdd, sddd)
+    selected = np.abs(jerk) >= level
     if keep is not None and len(keep):
         ks, kj, kshift = np.asarray(keep, np.int64).T
-        kept = ks >= first
-    rows, values = [], []
-    for shift in range(-reach, reach + 1):
-        p = linear.break_piece + shift
-        ok = (p >= 0) & (p <= linear.x.size - 2)
-        p = np.clip(p, 0, linear.x.size - 2)
-        h = sigma - linear.x[p][:, None]
-        c3, c2, c1 = linear.c[0][p], linear.c[1][p], linear.c[2][p]
-        jerk = piece_jerk(c3, c2, c1, h, sd, sd3, sdd, sddd)
-        selected = (np.abs(jerk) >= level) & ok[:, None]
-        if keep is not None and len(keep):
-            mine = kept & (kshift == shift)
-            selected[ks[mine] - first, kj[mine]] = True
-            selected &= ok[:, None]
-        r, j = np.nonzero(selected)
-        rows.append(np.column_stack([n[r], j, np.full(r.size, 3), p[r]]))
-        values.append(jerk[r, j])
-    return np.vstack(rows).astype(np.int64), np.concatenate(values)
+        mine = (ks >= first) & (np.abs(kshift) <= reach)
+        selected[kshift[mine] + reach, ks[mine] - first, kj[mine]] = True
+    selected &= ok[..., None]
+    shift, r, j = np.nonzero(selected)
+    rows = np.column_stack([n[r], j, np.full(r.size, 3), p[shift, r]])
+    return rows.astype(np.int64), jerk[shift, r, j]

@@ -380,3 +380,25 @@ def neighbour_jerk(c, x, sigma, piece, shift, sd, sd3, sdd, sddd, out):
             Q1 = (3 * c3 * h + 2 * c2) * h + c1
             Q2 = 6 * c3 * h + 2 * c2
             out[n, j] = 6 * c3 * sd3[n] + 3 * Q2 * (sd[n] * sdd[n]) + Q1 * sddd[n]
+
+
+@njit(cache=True, error_model="numpy")
+def jerk_coefficients(x, c, m, piece, h, sd, sd3, sdd, sddd, K5):
+    """Each jerk tangent's five coefficients K5 (5, N, nq) (see :func:`sample_tangents`)
+    from the chain rule of q⃛ = 6 c₃ ṡ³ + 3 Q̃″ ṡ s̈ + Q̃′ s⃛ on the sample's piece."""
+    for n in range(piece.shape[0]):
+        a, hn = piece[n], h[n]
+        delta = x[a + 1] - x[a]
+        A3 = 6 * sd3[n] + 18 * hn * sd[n] * sdd[n] + 3 * hn * hn * sddd[n]
+        A2 = 6 * sd[n] * sdd[n] + 2 * hn * sddd[n]
+        A1 = sddd[n]
+        Km = -2 * A3 / delta**2 + 3 * A2 / delta
+        for j in range(c.shape[2]):
+            c3, c2 = c[0, a, j], c[1, a, j]
+            AH = 18 * c3 * sd[n] * sdd[n] + (6 * c3 * hn + 2 * c2) * sddd[n]
+            K_delta = -(2 * c3 * A3 + c2 * A2) / delta - Km * m[a, j] / delta
+            K5[0, n, j] = A3 / delta**2 - 2 * A2 / delta + A1
+            K5[1, n, j] = A3 / delta**2 - A2 / delta
+            K5[2, n, j] = Km / delta
+            K5[3, n, j] = -AH - K_delta
+            K5[4, n, j] = K_delta

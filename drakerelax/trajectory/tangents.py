@@ -23,7 +23,7 @@ from scipy.interpolate import CubicSpline
 
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.trajectory.builder import Resolution, _dense_layout, law_values
-from drakerelax.trajectory.knot_ends import break_times, knot_times
+from drakerelax.trajectory.knot_ends import break_times, knot_law
 
 
 def _position_jacobians(robot, Q):
@@ -165,34 +165,27 @@ class PathLinearisation:
 
     def _prepare_samples(self):
         """Each jerk tangent's five coefficients (the column kernel's K5)."""
-        _, sd, _, sd3, sdd, sddd = (v[:, None] for v in self.law)
-        a, hn = self.piece, self.h[:, None]
-        delta = np.diff(self.x)[a][:, None]
-        c3, c2 = self.c[0][a], self.c[1][a]
-        A3 = 6 * sd3 + 18 * hn * sd * sdd + 3 * hn * hn * sddd
-        A2 = 6 * sd * sdd + 2 * hn * sddd
-        A1 = sddd
-        AH = 18 * c3 * sd * sdd + (6 * c3 * hn + 2 * c2) * sddd
-        Km = -2 * A3 / delta**2 + 3 * A2 / delta
-        K_delta = -(2 * c3 * A3 + c2 * A2) / delta - Km * self.m[a] / delta
-        K5 = np.empty((5,) + c3.shape)
-        K5[0] = A3 / delta**2 - 2 * A2 / delta + A1
-        K5[1] = A3 / delta**2 - A2 / delta
-        K5[2] = Km / delta
-        K5[3] = -AH - K_delta
-        K5[4] = K_delta
+        from drakerelax.trajectory import tangent_kernels
+
+        _, sd, _, sd3, sdd, sddd = self.law
+        K5 = np.empty((5, self.piece.size, self.c.shape[2]))
+        x, c, m = self.x, self.c, self.m
+        tangent_kernels.jerk_coefficients(x, c, m, self.piece, self.h, sd, sd3, sdd, sddd, K5)
         self.K5 = K5
 
     def set_law(self, motion_law, t, law_grid=None):
         """The samples' pieces and the law's values on the grid ``t`` (``law_grid`` when
         known), at the knots' times and beside the law's breaks (``row_t``: the grid,
         the knots, the breaks; rows may stand at any)."""
-        self.t = t
+        self.t, self.motion_law = t, motion_law
         self.law = law_grid or law_values(motion_law, t)  # s, ṡ, ṡ², ṡ³, s̈, s⃛
-        self.knot_t = knot_times(motion_law, self.x)
+        self.knot_t, (s, sd, sdd, sddd) = knot_law(motion_law, self.x)
         self.break_t = break_times(motion_law)
         self.row_t = np.concatenate([t, self.knot_t, self.break_t])
-        off_grid = law_values(motion_law, self.row_t[t.size :])
+        at_breaks = law_values(motion_law, self.break_t)
+        off_grid = [
+            np.concatenate([a, b]) for a, b in zip((s, sd, sd**2, sd**3, sdd, sddd), at_breaks)
+        ]
         self.row_law = tuple(np.concatenate([a, b]) for a, b in zip(self.law, off_grid))
         # Each row time's own piece: the grid's samples', and the breaks' sides'.
         sigma = np.clip(self.row_law[0], 0.0, 1.0)
