@@ -152,6 +152,11 @@ def position_jacobians(motion, coordinate, joint, axis, R, p, Q, out, jac):
     """
     nq = Q.shape[1]
     t = np.zeros((nq, 3))
+    # The step each joint's tangent is born at: before it, it is zero and is not turned.
+    born = np.full(nq, motion.shape[0])
+    for s in range(motion.shape[0]):
+        if motion[s] != FIXED and born[joint[s]] > s:
+            born[joint[s]] = s
     for i in range(Q.shape[0]):
         v0, v1, v2 = 0.0, 0.0, 0.0
         t[:, :] = 0.0
@@ -171,6 +176,8 @@ def position_jacobians(motion, coordinate, joint, axis, R, p, Q, out, jac):
                 c, sn = math.cos(Q[i, j]), math.sin(Q[i, j])
                 # Rodrigues on the point and on every tangent born so far.
                 for r in range(nq + 1):
+                    if r < nq and born[r] >= s:
+                        continue
                     if r < nq:
                         x0, x1, x2 = t[r, 0], t[r, 1], t[r, 2]
                     else:
@@ -196,6 +203,8 @@ def position_jacobians(motion, coordinate, joint, axis, R, p, Q, out, jac):
                 t[j, 1] += axis[s, 1]
                 t[j, 2] += axis[s, 2]
             for r in range(nq):
+                if born[r] > s:
+                    continue
                 x0, x1, x2 = t[r, 0], t[r, 1], t[r, 2]
                 t[r, 0] = R[s, 0, 0] * x0 + R[s, 0, 1] * x1 + R[s, 0, 2] * x2
                 t[r, 1] = R[s, 1, 0] * x0 + R[s, 1, 1] * x1 + R[s, 1, 2] * x2
