@@ -42,6 +42,27 @@ def test_off_grid_peak_is_the_dense_sampling_max():
         assert abs(peak - dense) <= 1e-3 * dense, (peak, dense)
 
 
+def test_knot_values_kept_on_the_law_are_each_paths_own():
+    """The knot times and side values kept per law (the acceptance test and the
+    Jacobian at one path share them) are each path's own, whichever was asked first:
+    against each trajectory's jerk an instant inside the pieces."""
+    evaluator = case_a()
+    space = StepSpace(evaluator.volumes)
+    a, b = (interior(evaluator, space, seed).trajectory for seed in (3, 4))
+    assert a.motion_law is b.motion_law
+    knot_end_jerk(a), knot_end_jerk(b)
+    for trajectory in (a, b, a):
+        K = knot_end_jerk(trajectory)
+        x = trajectory._path.x
+        t = trajectory.motion_law.time_at(x[[700, 1900]])
+        for k, t_k in zip((700, 1900), t):
+            left = trajectory.evaluate(np.array([t_k - 1e-7]))[3][0]
+            right = trajectory.evaluate(np.array([t_k + 1e-7]))[3][0]
+            scale = np.max(np.abs(K[:, k]))
+            assert np.max(np.abs(K[0, k] - left)) < 1e-3 * scale
+            assert np.max(np.abs(K[1, k] - right)) < 1e-3 * scale
+
+
 def test_knot_ends_are_each_pieces_own_limits():
     """Each side's value is the trajectory's jerk an instant inside that piece."""
     trajectory = interior(case_a(), StepSpace(case_a().volumes), 2).trajectory

@@ -53,14 +53,7 @@ def solve(d, du, du2, fact, swap, r):
     """Solve the factored system for the right-hand sides r (m, nq), in place."""
     m, nq = r.shape
     for i in range(m - 1):
-        if swap[i]:
-            for j in range(nq):
-                temp = r[i, j]
-                r[i, j] = r[i + 1, j]
-                r[i + 1, j] = temp - fact[i] * r[i + 1, j]
-        else:
-            for j in range(nq):
-                r[i + 1, j] = r[i + 1, j] - fact[i] * r[i, j]
+        _eliminate(i, swap[i], fact[i], r)
     for j in range(nq):
         r[m - 1, j] = r[m - 1, j] / d[m - 1]
         r[m - 2, j] = (r[m - 2, j] - du[m - 2] * r[m - 1, j]) / d[m - 2]
