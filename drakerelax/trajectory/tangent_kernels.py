@@ -13,6 +13,9 @@ derivative of the line of :mod:`drakerelax.trajectory.kernels` it follows.
 import numpy as np
 from numba import njit
 
+#: The loops over all directions may fuse multiply-adds (a quarter of the slope system's time).
+_FUSED = {"contract"}
+
 
 @njit(cache=True, error_model="numpy")
 def factor(x, d, du, du2, fact, swap):
@@ -74,7 +77,7 @@ def step_gradients(Jp, e, G, Gp):
             Gp[d, j] = Jp[d, 0, j] * e[d, 0] + Jp[d, 1, j] * e[d, 1] + Jp[d, 2, j] * e[d, 2]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FUSED)
 def end_rows(x, s, m, dh, r):
     """Rows 0 and mk - 1 of the linearised slope system's right-hand side, r (mk, nq, K),
     for the interval tangents dh (mk - 1, K) of K directions (the chord slopes' tangents
@@ -111,7 +114,7 @@ def end_rows(x, s, m, dh, r):
             r[b, j, k] = -dDe * s[b - 1, j] - dhe0 * s[b, j] + dg / De - g * dDe / (De * De)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FUSED)
 def knot_tangents(M, via, dqT, G, Gp, sigma, length, knots, x, s, m, PQ, ZT, factors, dx, dw, ds):
     """The re-spline's tangents along K directions of the via configurations, direction k
     moving via configuration ``via[k]`` by ``dqT[:, k]`` (nq,).
@@ -213,7 +216,7 @@ def knot_tangents(M, via, dqT, G, Gp, sigma, length, knots, x, s, m, PQ, ZT, fac
     _add_values(0, ZT, via, dqT, ds, Zv)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FUSED)
 def _add_values(a, ZT, via, dqT, ds, Zv):
     """ds[a] += Z[via, a] ⊗ dq: a knot's slope tangents' value part."""
     for k in range(via.shape[0]):
@@ -223,7 +226,7 @@ def _add_values(a, ZT, via, dqT, ds, Zv):
             ds[a, j, k] += Zv[k] * dqT[j, k]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FUSED)
 def sample_tangents(M, via, dqT, knots, dx, dw, ds, piece, K5, rows, C, jerk, out):
     """The samples' tangents along K directions from :func:`knot_tangents`' dx, dw, ds.
 
@@ -291,7 +294,7 @@ def _by_piece(piece, count):
     return start, order
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FUSED)
 def _eliminate(i, swapped, f, r):
     """Step i of :func:`solve`'s forward elimination on the rows r (m, width)."""
     if swapped:
