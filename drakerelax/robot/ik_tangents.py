@@ -25,6 +25,7 @@ against those differences.
 """
 
 import numpy as np
+from numba import njit
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drakerelax.volumes.geometry import cross3
@@ -173,58 +174,59 @@ def ik_tangents(robot, volume, u, q, coordinates):
     return _held_solution(dq_rest, joint, coordinates, count)
 
 
-def _cross(a, b):
-    """Row-wise a × b of (V, 3) arrays (np.cross's axis handling costs more than this)."""
-    return np.column_stack(
-        [
-            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
-        ]
-    )
-
-
 def _cones_velocities(cones, U):
     """:func:`_cone_velocities` of many cones at once, stacked: (V, 3 or 4, 6)."""
-    n = np.array([c.direction for c in cones])
-    e1, e2 = np.array([c._e1 for c in cones]), np.array([c._e2 for c in cones])
-    hint = np.array([c.x_hint for c in cones])
-    radius = np.array([c.radius for c in cones])
-    U = np.asarray(U, float)
-    w = U[:, 1, None] * e1 + U[:, 2, None] * e2
-    theta = np.linalg.norm(w, axis=1)
-    small = theta < 1e-8
-    safe = np.where(small, 1.0, theta)
-    k = w / safe[:, None]
-    cos, sin = np.cos(theta)[:, None], np.sin(theta)[:, None]
-    # Rodrigues on the nominal direction; the left Jacobian's two coefficients.
-    d = n * cos + _cross(k, n) * sin + k * np.sum(k * n, axis=1)[:, None] * (1 - cos)
-    a = np.where(small, 0.5, (1 - np.cos(theta)) / safe**2)[:, None]
-    b = np.where(small, 1 / 6, (theta - np.sin(theta)) / safe**3)[:, None]
-    distance = (radius + U[:, 0])[:, None]
-    z = -d
-    x_raw = hint - np.sum(hint * z, axis=1)[:, None] * z
-    x_norm = np.linalg.norm(x_raw, axis=1)[:, None]
-    x = x_raw / x_norm
-    y = _cross(z, x)
-    out = [np.concatenate([np.zeros_like(d), d], axis=1)]
-    for e in (e1, e2):
-        we = _cross(w, e)
-        omega_w = e + a * we + b * _cross(w, we)  # J_l(w) e
-        dd = _cross(omega_w, d)
-        dz = -dd
-        dx_raw = -np.sum(hint * dz, axis=1)[:, None] * z - np.sum(hint * z, axis=1)[:, None] * dz
-        dx = (dx_raw - x * np.sum(x * dx_raw, axis=1)[:, None]) / x_norm
-        dy = _cross(dz, x) + _cross(z, dx)
-        omega = (
-            x * np.sum(dy * z, axis=1)[:, None]
-            + y * np.sum(dz * x, axis=1)[:, None]
-            + z * np.sum(dx * y, axis=1)[:, None]
-        )
-        out.append(np.concatenate([omega, distance * dd], axis=1))
-    if U.shape[1] > 3:
-        out.append(np.concatenate([z, np.zeros_like(z)], axis=1))
-    return np.stack(out, axis=1)
+    n = np.array([c.direction for c in cones], float)
+    e1, e2 = np.array([c._e1 for c in cones], float), np.array([c._e2 for c in cones], float)
+    hint = np.array([c.x_hint for c in cones], float)
+    radius = np.array([c.radius for c in cones], float)
+    U = np.ascontiguousarray(U, float)
+    out = np.zeros((U.shape[0], 4 if U.shape[1] > 3 else 3, 6))
+    _cone_kernel(n, e1, e2, hint, radius, U, out)
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _cone_kernel(n, e1, e2, hint, radius, U, out):
+    """The closed form of :func:`_cone_velocities`, cone by cone (compiled: a few dozen
+    3-vector operations each, too small for numpy's per-call cost)."""
+    for v in range(U.shape[0]):
+        w = U[v, 1] * e1[v] + U[v, 2] * e2[v]
+        theta = np.sqrt(np.sum(w * w))
+        small = theta < 1e-8
+        safe = 1.0 if small else theta
+        k = w / safe
+        cos, sin = np.cos(theta), np.sin(theta)
+        # Rodrigues on the nominal direction; the left Jacobian's two coefficients.
+        d = n[v] * cos + _cross3(k, n[v]) * sin + k * np.sum(k * n[v]) * (1 - cos)
+        a = 0.5 if small else (1 - cos) / safe**2
+        b = 1 / 6 if small else (theta - sin) / safe**3
+        distance = radius[v] + U[v, 0]
+        z = -d
+        x_raw = hint[v] - np.sum(hint[v] * z) * z
+        x_norm = np.sqrt(np.sum(x_raw * x_raw))
+        x = x_raw / x_norm
+        y = _cross3(z, x)
+        out[v, 0, 3:] = d
+        for p in (1, 2):
+            e = e1[v] if p == 1 else e2[v]
+            we = _cross3(w, e)
+            dd = _cross3(e + a * we + b * _cross3(w, we), d)  # J_l(w) e × d
+            dz = -dd
+            dx_raw = -np.sum(hint[v] * dz) * z - np.sum(hint[v] * z) * dz
+            dx = (dx_raw - x * np.sum(x * dx_raw)) / x_norm
+            dy = _cross3(dz, x) + _cross3(z, dx)
+            out[v, p, :3] = x * np.sum(dy * z) + y * np.sum(dz * x) + z * np.sum(dx * y)
+            out[v, p, 3:] = distance * dd
+        if out.shape[1] > 3:
+            out[v, 3, :3] = z
+
+
+@njit(cache=True)
+def _cross3(a, b):
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def ik_tangents_many(robot, volumes, us, qs, coordinates):
