@@ -157,14 +157,21 @@ def knot_tangents(M, via, dqT, G, Gp, sigma, length, knots, x, s, m, PQ, ZT, fac
             Mv[d, k] = M[d, via[k]]
     # The arc length's tangent by a cumulative sum of the steps', kept at the knots.
     darc = np.zeros(K)
-    a_end, a_start = G @ dqT, Gp @ dqT  # (D - 1, K): the steps' Jpᵀ e · dq
+    a_end, a_start = np.empty(K), np.empty(K)
     a = 0
     if knots[0] == 0:
         dx[0, :] = 0.0
         a = 1
     for d in range(1, D):
+        a_end[:] = 0.0
+        a_start[:] = 0.0
+        for j in range(nq):
+            g, gp = G[d - 1, j], Gp[d - 1, j]
+            for k in range(K):
+                a_end[k] += g * dqT[j, k]
+                a_start[k] += gp * dqT[j, k]
         for k in range(K):
-            darc[k] = darc[k] + Mv[d, k] * a_end[d - 1, k] - Mv[d - 1, k] * a_start[d - 1, k]
+            darc[k] = darc[k] + Mv[d, k] * a_end[k] - Mv[d - 1, k] * a_start[k]
         if a < mk and knots[a] == d:
             dx[a, :] = darc
             a += 1
