@@ -256,10 +256,10 @@ def sample_tangents(M, via, dqT, knots, dx, dw, ds, piece, K5, rows, C, jerk, ou
                     + k3 * dx[a, k]
                     + k4 * dx[a + 1, k]
                 )
-    # The rows by piece (their knots' tangents then come from the cache).
-    _, order = _by_piece(rows[:, 3], dx.shape[0] - 1)
+    # (In their own order: the producers' runs of ascending pieces read the knots'
+    # tangents nearly in order, and the rows are written in order.)
     Mv = np.empty(K)
-    for e in order:
+    for e in range(rows.shape[0]):
         j, a = rows[e, 1], rows[e, 3]
         c0, c1, c2, c3, c4, c5 = C[e, 0], C[e, 1], C[e, 2], C[e, 3], C[e, 4], C[e, 5]
         for k in range(K):
@@ -275,23 +275,6 @@ def sample_tangents(M, via, dqT, knots, dx, dw, ds, piece, K5, rows, C, jerk, ou
                 Mv[k] = M[knots[a], via[k]]
             for k in range(K):
                 out[e, k] += c5 * (Mv[k] * dqT[j, k])
-
-
-@njit(cache=True, error_model="numpy")
-def _by_piece(piece, count):
-    """Indices sorted by ``piece`` (values in [0, count)) and where each piece's start:
-    (start (count + 1,), order)."""
-    start = np.zeros(count + 1, np.int64)
-    for p in piece:
-        start[p + 1] += 1
-    for p in range(count):
-        start[p + 1] += start[p]
-    fill = start[:-1].copy()
-    order = np.empty(piece.shape[0], np.int64)
-    for e in range(piece.shape[0]):
-        order[fill[piece[e]]] = e
-        fill[piece[e]] += 1
-    return start, order
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FUSED)
@@ -324,6 +307,7 @@ def row_coefficients(x, s, m, c, rows, rows_h, rows_dt, law, C):
         ṡ, ṡ², ṡ³, s̈, s⃛ at the rows' times (indexed by their sample).
     """
     sd, sd2, sd3, sdd, sddd = law
+    e3, e2 = np.empty(5), np.empty(5)
     for r in range(rows.shape[0]):
         n, j, order, a = rows[r, 0], rows[r, 1], rows[r, 2], rows[r, 3]
         hn = rows_h[r]
@@ -333,32 +317,38 @@ def row_coefficients(x, s, m, c, rows, rows_h, rows_dt, law, C):
         ma, sa = m[a, j], s[a, j]
         Q1 = (3.0 * c3 * hn + 2.0 * c2) * hn + c1
         Q2 = 6.0 * c3 * hn + 2.0 * c2
-        for u in range(6):
-            ds0 = 1.0 if u == 0 else 0.0
-            ds1 = 1.0 if u == 1 else 0.0
-            w = 1.0 if u == 2 else 0.0
-            x0 = 1.0 if u == 3 else 0.0
-            x1 = 1.0 if u == 4 else 0.0
-            e0 = 1.0 if u == 5 else 0.0
-            dhn, dha = -x0, x1 - x0
-            dmj = (w - ma * dha) * inv
-            dt = (ds0 + ds1 - 2 * dmj - c3 * hh * dha) * inv
-            e3 = (dt - c3 * dha) * inv
-            e2 = (dmj - ds0 - (ma - sa) * inv * dha) * inv - dt
-            dQ1 = (3.0 * e3 * hn + 2.0 * e2) * hn + ds0 + Q2 * dhn
-            dQ2 = 6.0 * e3 * hn + 2.0 * e2 + 6.0 * c3 * dhn
-            if order >= 4:  # at a moving knot: the fixed-time jerk, then the time shift
-                value = 6.0 * e3 * sd3[n] + 3.0 * dQ2 * sd[n] * sdd[n] + dQ1 * sddd[n]
-                value += rows_dt[r] * (x0 if order == 4 else x1)
-            elif order == 0:
-                value = ((e3 * hn + e2) * hn + ds0) * hn + e0 + Q1 * dhn
+        t = c3 * hh
+        # The piece's coefficient tangents per unit input, lanes (δs[a], δs[a+1], δw dq,
+        # δx[a], δx[a+1]) (δh[a] = δx[a+1] - δx[a]; the offset's tangent is -δx[a]).
+        I2 = inv * inv
+        dt3, dt4 = inv * (t - 2 * inv * ma), -inv * (t - 2 * inv * ma)
+        e3[0], e3[1], e3[2] = I2, I2, -2 * I2 * inv
+        e3[3], e3[4] = inv * (dt3 + c3), inv * (dt4 - c3)
+        slope = inv * (ma + (ma - sa))
+        e2[0], e2[1], e2[2] = -2 * inv, -inv, 3 * I2
+        e2[3], e2[4] = inv * slope - dt3, -inv * slope - dt4
+        sdn, sd2n, sd3n, sddn, stn = sd[n], sd2[n], sd3[n], sdd[n], sddd[n]
+        for u in range(5):
+            dQ1 = (3.0 * e3[u] * hn + 2.0 * e2[u]) * hn
+            dQ2 = 6.0 * e3[u] * hn + 2.0 * e2[u]
+            if u == 0:
+                dQ1 += 1.0
+            elif u == 3:
+                dQ1 -= Q2
+                dQ2 -= 6.0 * c3
+            if order == 0:
+                value = ((e3[u] * hn + e2[u]) * hn + (1.0 if u == 0 else 0.0)) * hn
+                value -= Q1 if u == 3 else 0.0
             elif order == 1:
-                value = dQ1 * sd[n]
+                value = dQ1 * sdn
             elif order == 2:
-                value = dQ2 * sd2[n] + dQ1 * sdd[n]
+                value = dQ2 * sd2n + dQ1 * sddn
             else:
-                value = 6.0 * e3 * sd3[n] + 3.0 * dQ2 * sd[n] * sdd[n] + dQ1 * sddd[n]
+                value = 6.0 * e3[u] * sd3n + 3.0 * dQ2 * sdn * sddn + dQ1 * stn
             C[r, u] = value
+        C[r, 5] = 1.0 if order == 0 else 0.0  # a q row: the knot's own value tangent
+        if order >= 4:  # at a moving knot: the fixed-time jerk, then the time shift
+            C[r, 3 if order == 4 else 4] += rows_dt[r]
 
 
 @njit(cache=True, error_model="numpy")
