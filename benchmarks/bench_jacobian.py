@@ -93,6 +93,33 @@ def perturbed(change, name="carm_case_a"):
     return scenario
 
 
+def time_jacobian(ev, base, one, ref, jacobian, where):
+    """Print search.jacobian(base)'s time, in evaluations of ``one`` interleaved with it."""
+    settings = MinimaxSettings(jacobian=jacobian)
+    search = _Minimax(ev, Run(base), settings, StepSpace(ev.volumes), None)
+    model = search.jacobian(base)
+    ratios, times = [], []
+    for _r in range(15 if jacobian == "analytic" else 5):
+        before = median_ms(one, 21)
+        ms = median_ms(lambda k, s=search: s.jacobian(base), 1)
+        after = median_ms(one, 21)
+        ratios.append(ms / statistics.mean([before, after]))
+        times.append(ms)
+    ratio, ms = statistics.median(ratios), statistics.median(times)
+    jac_cpu = cpu_ms(lambda k, s=search: s.jacobian(base), 10 if jacobian == "analytic" else 3)
+    one_cpu = cpu_ms(one, 300)
+    rows = "" if model.across is None else f", {model.across[1].shape[0]} rows off the grid"
+    print(
+        f"case A full Jacobian {where}{rows}, {jacobian}, CPU: {jac_cpu:.1f} ms ="
+        f" {jac_cpu / one_cpu:.1f} evaluations (target analytic <= 8)"
+    )
+    print(
+        f"case A full Jacobian {where}, {jacobian}: {ms:.1f} ms = {ratio:.1f} evaluations"
+        f" (median of interleaved ratios; {min(ratios):.1f}-{max(ratios):.1f})"
+        f" = {ms / ref:.1f} ref (target analytic <= 8 evaluations)"
+    )
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="case A only")
@@ -117,28 +144,13 @@ def main():
     # The machine's speed drifts (2 shared cores): each Jacobian is timed between two
     # blocks of evaluations, and the ratio is the median of those ratios.
     for jacobian in ("analytic", "finite_difference"):
-        settings = MinimaxSettings(jacobian=jacobian)
-        search = _Minimax(ev, Run(base), settings, StepSpace(ev.volumes), None)
-        search.jacobian(base)
-        ratios, times = [], []
-        for _r in range(15 if jacobian == "analytic" else 5):
-            before = median_ms(one, 21)
-            ms = median_ms(lambda k, s=search: s.jacobian(base), 1)
-            after = median_ms(one, 21)
-            ratios.append(ms / statistics.mean([before, after]))
-            times.append(ms)
-        ratio, ms = statistics.median(ratios), statistics.median(times)
-        jac_cpu = cpu_ms(lambda k, s=search: s.jacobian(base), 10 if jacobian == "analytic" else 3)
-        one_cpu = cpu_ms(one, 300)
-        print(
-            f"case A full Jacobian, {jacobian}, CPU: {jac_cpu:.1f} ms ="
-            f" {jac_cpu / one_cpu:.1f} evaluations (target analytic <= 8)"
-        )
-        print(
-            f"case A full Jacobian, {jacobian}: {ms:.1f} ms = {ratio:.1f} evaluations"
-            f" (median of interleaved ratios; {min(ratios):.1f}-{max(ratios):.1f})"
-            f" = {ms / ref:.1f} ref (target analytic <= 8 evaluations)"
-        )
+        time_jacobian(ev, base, one, ref, jacobian, "at the initial path")
+    # Where the search pays most: late in a run the jerk is flat, and ~14,000 rows off the
+    # grid (neighbouring pieces, knots, breaks) come within ACROSS_FRACTION of the max.
+    from drakerelax.search.minimax import minimax
+
+    late, _ = minimax(ev, base, MinimaxSettings(iterations=60))
+    time_jacobian(ev, late, one, ref, "analytic", "at minimax's 60th iterate")
     ms, cpu = process_ms("carm_case_a")
     print(
         f"case A minimax, whole process: {ms:.0f} ms = {ms / ref:.0f} ref; CPU {cpu:.0f} ms ="
