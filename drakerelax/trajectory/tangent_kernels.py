@@ -78,9 +78,9 @@ def step_gradients(Jp, e, G, Gp):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FUSED)
-def end_rows(x, s, m, dh, r):
+def end_rows(x, s, m, dx, r):
     """Rows 0 and mk - 1 of the linearised slope system's right-hand side, r (mk, nq, K),
-    for the interval tangents dh (mk - 1, K) of K directions (the chord slopes' tangents
+    for the knot shifts dx (mk, K) of K directions (the chord slopes' tangents
     there are their x part, -m δh / h: the value part is :func:`knot_tangents`' Z)."""
     b = x.shape[0] - 1
     nq, K = r.shape[1], r.shape[2]
@@ -90,7 +90,8 @@ def end_rows(x, s, m, dh, r):
     De = g0 + g1
     for j in range(nq):
         for k in range(K):
-            dh0, dh1, dhe0, dhe1 = dh[0, k], dh[1, k], dh[b - 2, k], dh[b - 1, k]
+            dh0, dh1 = dx[1, k] - dx[0, k], dx[2, k] - dx[1, k]
+            dhe0, dhe1 = dx[b - 1, k] - dx[b - 2, k], dx[b, k] - dx[b - 1, k]
             dD0, dDe = dh0 + dh1, dhe0 + dhe1
             dm0 = -m[0, j] * dh0 / (x[1] - x[0])
             dm1 = -m[1, j] * dh1 / (x[2] - x[1])
@@ -179,22 +180,23 @@ def knot_tangents(M, via, dqT, G, Gp, sigma, length, knots, x, s, m, PQ, ZT, fac
         i = knots[a]
         for k in range(K):
             dx[a, k] = (dx[a, k] - sigma[i] * darc[k]) / length
-    dh = np.empty((mk - 1, K))
     for a in range(mk - 1):
+        w0, w1 = Mv[knots[a]], Mv[knots[a + 1]]
         for k in range(K):
-            dw[a, k] = Mv[knots[a + 1], k] - Mv[knots[a], k]
-            dh[a, k] = dx[a + 1, k] - dx[a, k]
+            dw[a, k] = w1[k] - w0[k]
     # The linearised not-a-knot system, solved for all directions at once (as
     # :func:`solve`): its interior right-hand side built row by row as the elimination
     # reaches it.
-    end_rows(x, s, m, dh, ds)
+    end_rows(x, s, m, dx, ds)
     r = ds.reshape(mk, nq * K)
     for i in range(mk - 1):
         if i + 1 < mk - 1:
             for j in range(nq):
                 p, q = PQ[0, i + 1, j], PQ[1, i + 1, j]
                 for k in range(K):
-                    ds[i + 1, j, k] = p * dh[i, k] + q * dh[i + 1, k]
+                    ds[i + 1, j, k] = p * (dx[i + 1, k] - dx[i, k]) + q * (
+                        dx[i + 2, k] - dx[i + 1, k]
+                    )
         _eliminate(i, swap[i], fact[i], r)
     # The back substitution, and each row's value part (Z ⊗ dq) once the rows above
     # no longer read it.
