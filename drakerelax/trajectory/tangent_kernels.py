@@ -13,9 +13,6 @@ derivative of the line of :mod:`drakerelax.trajectory.kernels` it follows.
 import numpy as np
 from numba import njit
 
-#: The loops over all directions may fuse multiply-adds (a quarter of the slope system's time).
-_FUSED = {"contract"}
-
 
 @njit(cache=True, error_model="numpy")
 def factor(x, d, du, du2, fact, swap):
@@ -77,7 +74,7 @@ def step_gradients(Jp, e, G, Gp):
             Gp[d, j] = Jp[d, 0, j] * e[d, 0] + Jp[d, 1, j] * e[d, 1] + Jp[d, 2, j] * e[d, 2]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FUSED)
+@njit(cache=True, error_model="numpy")
 def end_rows(x, s, m, dx, r):
     """Rows 0 and mk - 1 of the linearised slope system's right-hand side, r (mk, nq, K),
     for the knot shifts dx (mk, K) of K directions (the chord slopes' tangents
@@ -115,8 +112,10 @@ def end_rows(x, s, m, dx, r):
             r[b, j, k] = -dDe * s[b - 1, j] - dhe0 * s[b, j] + dg / De - g * dDe / (De * De)
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FUSED)
-def knot_tangents(M, via, dqT, G, Gp, sigma, length, knots, x, s, m, PQ, ZT, factors, dx, dw, ds):
+@njit(cache=True, error_model="numpy")
+def knot_tangents(
+    M, via, dqT, G, Gp, sigma, length, knots, x, s, m, PQ, ZT, factors, dx, dw, ds, Mv
+):
     """The re-spline's tangents along K directions of the via configurations, direction k
     moving via configuration ``via[k]`` by ``dqT[:, k]`` (nq,).
 
@@ -147,12 +146,13 @@ def knot_tangents(M, via, dqT, G, Gp, sigma, length, knots, x, s, m, PQ, ZT, fac
         Filled with M[knots[a+1], i] - M[knots[a], i]: a piece's chord value tangent per dq.
     ds : ndarray, shape (mk, nq, K)
         Filled with the slope tangents δs.
+    Mv : ndarray, shape (D, K)
+        Work space (M's columns of the directions' via-points).
     """
     D, nq = G.shape[0] + 1, G.shape[1]
     mk, K = x.shape[0], via.shape[0]
     d_, du, du2, fact, swap = factors
     # The via-points' columns of M, contiguous over the directions.
-    Mv = np.empty((D, K))
     for d in range(D):
         for k in range(K):
             Mv[d, k] = M[d, via[k]]
@@ -218,7 +218,7 @@ def knot_tangents(M, via, dqT, G, Gp, sigma, length, knots, x, s, m, PQ, ZT, fac
     _add_values(0, ZT, via, dqT, ds, Zv)
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FUSED)
+@njit(cache=True, error_model="numpy")
 def _add_values(a, ZT, via, dqT, ds, Zv):
     """ds[a] += Z[via, a] ⊗ dq: a knot's slope tangents' value part."""
     for k in range(via.shape[0]):
@@ -228,7 +228,7 @@ def _add_values(a, ZT, via, dqT, ds, Zv):
             ds[a, j, k] += Zv[k] * dqT[j, k]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FUSED)
+@njit(cache=True, error_model="numpy")
 def sample_tangents(M, via, dqT, knots, dx, dw, ds, piece, K5, rows, C, jerk, out):
     """The samples' tangents along K directions from :func:`knot_tangents`' dx, dw, ds.
 
@@ -279,7 +279,7 @@ def sample_tangents(M, via, dqT, knots, dx, dw, ds, piece, K5, rows, C, jerk, ou
                 out[e, k] += c5 * (Mv[k] * dqT[j, k])
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FUSED)
+@njit(cache=True, error_model="numpy")
 def _eliminate(i, swapped, f, r):
     """Step i of :func:`solve`'s forward elimination on the rows r (m, width)."""
     if swapped:

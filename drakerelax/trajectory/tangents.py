@@ -17,6 +17,7 @@ is no derivative of anything (tests/test_jacobian.py skips those rows and says s
 """
 
 import math
+import threading
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -24,6 +25,17 @@ from scipy.interpolate import CubicSpline
 from drakerelax.errors import DrakeRelaxError
 from drakerelax.trajectory.builder import Resolution, _dense_layout, law_values
 from drakerelax.trajectory.knot_ends import break_times, knot_law
+
+_WORK = threading.local()
+
+
+def _work(shapes):
+    """Work arrays of these shapes, kept per thread: the slope tangents' (knots, nq, K)
+    alone are 7.5 MB on case A, and a fresh one cost its page faults (2 ms) per Jacobian."""
+    kept = getattr(_WORK, "arrays", None)
+    if kept is None or [a.shape for a in kept] != list(shapes):
+        kept = _WORK.arrays = [np.empty(shape) for shape in shapes]
+    return kept
 
 
 def _position_jacobians(robot, Q):
@@ -219,8 +231,8 @@ class PathLinearisation:
         tangent_kernels.row_coefficients(
             self.x, self.s, self.m, self.c, rows, rows_h, rows_dt, self.row_law[1:], C
         )
-        mk = self.x.size
-        dx, dw, ds = np.empty((mk, K)), np.empty((mk - 1, K)), np.empty((mk, nq, K))
+        mk, D = self.x.size, self.M.shape[0]
+        dx, dw, ds, Mv = _work(((mk, K), (mk - 1, K), (mk, nq, K), (D, K)))
         tangent_kernels.knot_tangents(
             self.M,
             via,
@@ -239,6 +251,7 @@ class PathLinearisation:
             dx,
             dw,
             ds,
+            Mv,
         )
         jerk, out = np.empty((N, nq, K)), np.empty((len(rows), K))
         tangent_kernels.sample_tangents(
