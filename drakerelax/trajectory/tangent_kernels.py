@@ -2,8 +2,9 @@
 
 :mod:`drakerelax.trajectory.tangents` holds one base path's quantities -- the dense
 tool points' positional Jacobians, the arc-length steps, the re-spline's knots, slopes
-and the factorisation of its not-a-knot system -- and these loops push one direction
-of the via configurations through the builder at a time: the dense joint tangents, the
+and the factorisation of its not-a-knot system -- and these loops push all directions
+of the via configurations through the builder at once (the directions the innermost
+axis, contiguous, as the LP takes the Jacobian's rows): the dense joint tangents, the
 knot shift by a cumulative sum of the step tangents, the linearised re-spline (the
 right-hand side of A(x) δs = δr − δA s, solved with the base's factorisation), the
 coefficient tangents of every piece, and the chain rule at the samples. Each line is the
