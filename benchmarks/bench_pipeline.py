@@ -153,7 +153,7 @@ def stages(ev, base, sc, repeats=300):
     u[5][1] += 0.01
     q = ev.solve_ik(u, base)
     law = sc.motion_law
-    _, values = ev._law_grid(law)
+    _, values = ev.law_grid(law)
     paths = build_paths(sc.robot, q[None], law.duration, sc.sample_rate_hz)
     calls = {
         "IK (solve_via_point, one via-point)": lambda k: dr.solve_via_point(

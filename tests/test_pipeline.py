@@ -163,7 +163,7 @@ def test_limit_test_on_extrema_is_the_sample_by_sample_check(case_a):
     base = evaluator.initial()
     robot = case_a.robot
     paths = build_paths(robot, base.q[None], case_a.motion_law.duration, case_a.sample_rate_hz)
-    t, values = evaluator._law_grid(case_a.motion_law)
+    t, values = evaluator.law_grid(case_a.motion_law)
     (q, qd, qdd, qddd), extrema = paths.sample(values)
     samples = Samples(t, q[0], qd[0], qdd[0], qddd[0], robot.joint_names)
     peak_speed = np.max(np.abs(qd[0]), axis=0)

@@ -190,8 +190,9 @@ class Evaluator:
                     raise result
         return results
 
-    def _law_grid(self, law):
-        """t and the law's values on the cost grid (builder.law_values); cached per law."""
+    def law_grid(self, law):
+        """t and the law's values on the cost grid (builder.law_values); cached per law
+        (the evaluation and the exact Jacobian at the same path both read them)."""
         if self._law_cache is None or self._law_cache[0] is not law:
             t = sample_times(law.duration, self.sample_rate_hz)
             self._law_cache = (law, t, law_values(law, t))
@@ -201,7 +202,7 @@ class Evaluator:
         """Build, sample, cost and check the solved candidates; fill ``results``."""
         law, robot, names = self.motion_law, self.robot, self.robot.joint_names
         paths = build_paths(robot, qs, law.duration, self.sample_rate_hz, self.resolution)
-        t, values = self._law_grid(law)
+        t, values = self.law_grid(law)
         (q, qd, qdd, qddd), extrema = paths.sample(values)
         batched, order = BATCHED.get(self.cost), LARGEST_OF.get(self.cost)
         if order is not None:  # max |x| over samples and joints = max(|min|, |max|) per joint

@@ -160,14 +160,9 @@ def analytic_model(
     if clearance is not None:
         rows = np.vstack([rows, clearance.rows])  # the q tangents its rows are made of
     # The law's values on the grid, as the evaluator sampled the base with (its cache).
-    cached = evaluator._law_cache
-    law_grid = None
-    if (
-        cached is not None
-        and cached[0] is base.trajectory.motion_law
-        and cached[1] is base.samples.t
-    ):
-        law_grid = cached[2]
+    t, law_grid = evaluator.law_grid(base.trajectory.motion_law)
+    if not np.array_equal(t, base.samples.t):
+        law_grid = None  # a base sampled elsewhere: the linearisation computes its own
     linear = PathLinearisation(
         evaluator.robot,
         base.q,

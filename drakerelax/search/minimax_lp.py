@@ -1,7 +1,8 @@
 """The linear programs of one SLP step of :mod:`drakerelax.search.minimax`, on a
 :class:`~drakerelax.search.linear_model.Model`: the epigraph LP of the max jerk by
-constraint generation (kept warm across steps, :class:`WarmLP`), the smooth models of
-other costs, and the clearance restoration LP of a colliding start.
+constraint generation (kept warm across steps: :class:`ProximalLP` by DAQP, or
+:class:`WarmLP` by HiGHS, ``minimax.lp_solver``), the smooth models of other costs,
+and the clearance restoration LP of a colliding start.
 """
 
 import math
@@ -49,15 +50,16 @@ class EpigraphLP:
     jerk samples' time-local peaks, and the jerk on neighbouring pieces of
     ``model.across``, each added where the step would push it above t).
 
-    The LP is kept (:class:`WarmLP`) while the linearisation and the fixed rows stay the
-    same: the generation rounds add rows to it, and a rejected step's smaller trust
-    region only changes its bounds, so HiGHS goes on from its last basis. The jerk rows
+    The LP is kept (:class:`ProximalLP` or :class:`WarmLP`) while the linearisation and
+    the fixed rows stay the same: the generation rounds add rows to it, and a rejected
+    step's smaller trust region only changes its bounds, so the solver goes on from its
+    last active set (basis). The jerk rows
     near binding at the last solution seed the next linearisation's LP."""
 
     def __init__(self, settings, nq):
         self.settings, self.nq = settings, nq
         self.rows = None  # jerk rows that bound the last LP: they seed the next
-        self._lp = None  # (model, A, b, WarmLP, its jerk rows) of the last step
+        self._lp = None  # (model, A, b, the LP, its jerk rows) of the last step
         self._basis = None  # the last solve's basis: the next linearisation's LP starts there
         #: LP solves (each constraint-generation round is one).
         self.solves = 0
@@ -168,7 +170,7 @@ class EpigraphLP:
             order = np.argsort(-model_signed[missing])[: settings.rows_per_round]
             in_lp = add(missing[order])
             in_across = add_across(missing_across)
-        # The last round's basis only (HiGHS's, read into Python, ≈ 1.5 ms on case A's
+        # The last round's basis only (read into Python, ≈ 1.5 ms from HiGHS on case A's
         # LPs): it starts the next linearisation's LP. A failed solve above keeps the
         # basis of the last step that succeeded.
         self._basis = lp.basis()

@@ -67,7 +67,7 @@ class ProximalLP:
         self.iteration_limit = int(iteration_limit)
         self.set_bounds(lo, hi)
         self._blocks, self._b = [], []
-        self._A = None  # the rows stacked, until the next add_rows
+        self._stacked_rows = None  # (A, b) stacked, until the next add_rows
         self.rows = 0
         #: Per row, the key it was added with (None: none), for :meth:`start_from`.
         self.keys = []
@@ -83,7 +83,7 @@ class ProximalLP:
         self.keys.extend([None] * A.shape[0] if keys is None else keys)
         self._blocks.append(A)
         self._b.append(np.asarray(b, float))
-        self._A = None
+        self._stacked_rows = None
         self._sense = np.concatenate([self._sense, np.zeros(A.shape[0], np.int32)])
         self.rows += A.shape[0]
 
@@ -115,10 +115,14 @@ class ProximalLP:
         )
 
     def _stacked(self):
-        if self._A is None:
-            self._A = np.ascontiguousarray(np.vstack(self._blocks)) if self._blocks else None
-            self._bvec = np.concatenate(self._b) if self._b else np.zeros(0)
-        return self._A, self._bvec
+        """All rows as one contiguous A (m, n) and b (m,)."""
+        if self._stacked_rows is None:
+            if self._blocks:
+                A = np.ascontiguousarray(np.vstack(self._blocks))
+                self._stacked_rows = A, np.concatenate(self._b)
+            else:
+                self._stacked_rows = np.zeros((0, self.n)), np.zeros(0)
+        return self._stacked_rows
 
     def solve(self):
         """The optimal x, or None when there is none (infeasible, or failed in both DAQP
@@ -130,8 +134,6 @@ class ProximalLP:
             When the run's time budget ends before or during the solve.
         """
         A, b = self._stacked()
-        if A is None:
-            A, b = np.zeros((0, self.n)), np.zeros(0)
         lo, hi = self.lo, self.hi
         fixed = lo == hi
         half = np.where(np.isfinite(hi - lo), 0.5 * (hi - lo), self.scale)
@@ -150,7 +152,11 @@ class ProximalLP:
             eps_prox=0.0,
             time_limit=0.0 if not np.isfinite(limit) else float(limit),
         )
-        for start in (sense, np.where(sense == _EQUALITY, _EQUALITY, 0).astype(np.int32)):
+        cold = np.where(sense == _EQUALITY, _EQUALITY, 0).astype(np.int32)
+        # From the last active set; from scratch when that fails (once: not again when
+        # the start was already the cold one).
+        starts = (sense, cold) if np.any(sense != cold) else (cold,)
+        for start in starts:
             x, _, flag, info = daqp.solve(H, self.c, A, bupper, blower, start, **settings)
             self.status = flag
             if flag >= 1:

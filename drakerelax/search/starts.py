@@ -85,11 +85,11 @@ def local_run(evaluator, origin, local, law_nodes, run):
     return sub.best
 
 
-def budgeted(local, total, evaluator, first_evaluation, share):
+def budgeted(local, total, evaluator, first_spent, share):
     """``local`` with at most ``share`` evaluations and no more than what is left of
-    ``total`` since ``first_evaluation`` (both as :func:`budget_spent` counts); Stop when
+    ``total`` since ``first_spent`` (both as :func:`budget_spent` counts); Stop when
     nothing is left."""
-    left = total - (budget_spent(evaluator) - first_evaluation)
+    left = total - (budget_spent(evaluator) - first_spent)
     if left <= 0:
         raise Stop(StopReason.EVALUATIONS)
     return replace(local, max_evaluations=int(min(local.max_evaluations, share, left)))
